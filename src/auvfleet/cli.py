@@ -1,0 +1,262 @@
+"""The ``auvfleet`` command line: a thin layer over the library.
+
+Exit status: 0 success, 2 bad input (with one line per problem on stderr), 3 a result that
+is not a success (later commands: an infeasible plan, a failed mission).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from auvfleet import __version__
+from auvfleet.scenario.load import (
+    BUILTIN_SCENARIOS,
+    LoadedScenario,
+    ScenarioError,
+    builtin_scenario_text,
+    load_scenario,
+)
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+EXIT_NOT_SUCCESS = 3
+
+DEFAULT_OUT = "auvfleet-out"
+
+
+class UsageError(Exception):
+    """Bad input found by the CLI itself (a directory that cannot be made, ...)."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="auvfleet",
+        description="Plan and simulate cooperative missions for fleets of AUVs.",
+    )
+    parser.add_argument("--version", action="version", version=f"auvfleet {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    scen = sub.add_parser("scenario", help="print, list, validate or summarise scenarios")
+    scen_sub = scen.add_subparsers(dest="scenario_command", required=True, metavar="ACTION")
+    scen_sub.add_parser("default", help="print the default scenario (TOML) to stdout")
+    scen_sub.add_parser("list", help="name the built-in scenarios")
+    val = scen_sub.add_parser("validate", help="check a scenario file: 'ok' or its problems")
+    val.add_argument("file", metavar="FILE")
+    show = scen_sub.add_parser("show", help="print a readable summary of a scenario")
+    _add_scenario_argument(show)
+
+    env = sub.add_parser("env", help="build the environment; write its figures and exports")
+    _add_scenario_argument(env)
+    _add_common_run_options(env)
+
+    run = sub.add_parser("run", help="the main job: build the environment of a scenario")
+    _add_scenario_argument(run)
+    _add_common_run_options(run)
+    return parser
+
+
+def _add_scenario_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="default",
+        metavar="SCENARIO",
+        help="a scenario file or the name of a built-in scenario (default: %(default)s)",
+    )
+
+
+def _add_common_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    p.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed")
+    p.add_argument("--no-figures", action="store_true", help="write the data files only")
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {text!r})")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {value})")
+    return value
+
+
+def _out_dir(path: str) -> Path:
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out: cannot create directory {path!r}: {exc.strerror}") from None
+    if not out.is_dir():
+        raise UsageError(f"--out: {path!r} is not a directory")
+    return out
+
+
+# --- scenario -----------------------------------------------------------------------
+
+
+def _cmd_scenario(args) -> int:
+    action = args.scenario_command
+    if action == "default":
+        sys.stdout.write(builtin_scenario_text("default"))
+    elif action == "list":
+        for name in BUILTIN_SCENARIOS:
+            loaded = load_scenario(name, check=False)
+            print(f"{name:12s} {loaded.scenario.description}")
+    elif action == "validate":
+        load_scenario(args.file if Path(args.file).exists() else _missing(args.file))
+        print("ok")
+    elif action == "show":
+        print(describe_scenario(load_scenario(args.scenario)))
+    return EXIT_OK
+
+
+def _missing(file: str) -> str:
+    # `validate` takes a FILE; a built-in name is fine too, a missing path is not.
+    if file in BUILTIN_SCENARIOS:
+        return file
+    raise ScenarioError([f"FILE: no such file {file!r}"])
+
+
+def describe_scenario(loaded: LoadedScenario) -> str:
+    """A readable, multi-line summary of a scenario."""
+    s = loaded.scenario
+    d = s.domain
+    lines = [
+        f"scenario   {s.name}  ({loaded.source})",
+    ]
+    if s.description:
+        lines.append(f"           {s.description}")
+    lines += [
+        f"seed       {s.seed}",
+        f"domain     x {d.x[0]:g}..{d.x[1]:g} m, y {d.y[0]:g}..{d.y[1]:g} m, "
+        f"z {d.z[0]:g}..{d.z[1]:g} m (surface at z = {d.z[1]:g} m)",
+    ]
+    t = s.terrain
+    source = f"file {t.file}" if t.file else "procedural"
+    lines.append(f"terrain    {source}, {t.resolution:g} m grid, {len(s.seamounts)} seamounts")
+    lines.append(f"solids     {len(s.cylinders)} cylinders, {len(s.cuboids)} cuboids")
+    for c in s.cylinders:
+        lines.append(
+            f"  cylinder {c.name:12s} centre ({c.center[0]:g}, {c.center[1]:g}) "
+            f"R {c.radius:g} m, top z {c.height:g} m"
+        )
+    for c in s.cuboids:
+        lines.append(
+            f"  cuboid   {c.name:12s} corner ({c.corner[0]:g}, {c.corner[1]:g}) "
+            f"{c.size[0]:g} × {c.size[1]:g} m, top z {c.height:g} m"
+        )
+    dyn = s.dynamic
+    lines.append(
+        f"moving     {len(dyn.obstacles)} spheres, R {dyn.radius:g} m, "
+        f"κ {dyn.tendency_gain:g}, γ {dyn.damping:g} ({dyn.damping_model})"
+    )
+    for o in dyn.obstacles:
+        lines.append(f"  {o.name:12s} start {_xyz(o.start)}, {len(o.waypoints)} waypoints")
+    c = s.current
+    lines.append(
+        f"current    {c.mode}, {len(c.layers)} layers, {len(c.vortices)} vortices, "
+        f"ν {c.viscosity:g} m²/s, {c.duration:g} s every {c.snapshot_dt:g} s"
+    )
+    for layer in c.layers:
+        lines.append(
+            f"  layer z {layer.z:g} m: background ({layer.background[0]:g}, "
+            f"{layer.background[1]:g}) m/s"
+        )
+    lines.append(f"fleet      {len(s.auvs)} AUVs, d_safe {s.safety.d_safe:g} m")
+    for a in s.auvs:
+        dist = sum((g - st) ** 2 for g, st in zip(a.goal, a.start, strict=True)) ** 0.5
+        lines.append(
+            f"  {a.name:10s} {_xyz(a.start)} → {_xyz(a.goal)}  straight {dist:.1f} m, "
+            f"V {a.speed:g} m/s, altitude {a.altitude[0]:g}..{a.altitude[1]:g} m"
+        )
+    p = s.planner
+    lines.append(
+        f"planner    {p.algorithm}: {p.particles} particles × {p.iterations} iterations, "
+        f"{p.knots} knots, {p.samples} points per path"
+    )
+    return "\n".join(lines)
+
+
+def _xyz(p) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in p) + ")"
+
+
+# --- environment --------------------------------------------------------------------
+
+
+def _write_environment(args) -> tuple[dict, list[Path], float]:
+    from auvfleet.environment.build import build_environment
+    from auvfleet.io.environment_export import write_environment_json, write_environment_npz
+
+    loaded = load_scenario(args.scenario)
+    out = _out_dir(args.out)
+    start = time.perf_counter()
+    env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights, seed=args.seed)
+    build_s = time.perf_counter() - start
+    written = [out / "environment.json", out / "environment.npz"]
+    summary = write_environment_json(written[0], env, loaded.scenario)
+    write_environment_npz(written[1], env)
+    if not args.no_figures:
+        from auvfleet.viz.environment_figures import plot_currents, plot_environment
+
+        plot_environment(env, loaded.scenario, out / "environment.png")
+        plot_currents(env, out / "currents.png")
+        written += [out / "environment.png", out / "currents.png"]
+    return summary, written, build_s
+
+
+def _print_environment_summary(summary: dict, written: list[Path], build_s: float) -> None:
+    cur = summary["current"]
+    print(f"scenario       {summary['name']} (seed {summary['seed']})")
+    print(f"terrain        z {summary['terrain']['min']:.1f}..{summary['terrain']['max']:.1f} m")
+    print(
+        f"solids         {len(summary['cylinders'])} cylinders, {len(summary['cuboids'])} cuboids"
+        f"; {len(summary['dynamic_obstacles'])} moving obstacles"
+    )
+    print(
+        f"current        {cur['mode']}, {len(cur['layers_z'])} layers, "
+        f"{cur['snapshots']} snapshots, max speed {cur['max_speed']:.3f} m/s"
+    )
+    print(f"density        global {summary['global_density']:.3f}")
+    print(f"built in       {build_s:.2f} s")
+    for path in written:
+        print(f"wrote          {path}")
+
+
+def _cmd_env(args) -> int:
+    summary, written, build_s = _write_environment(args)
+    _print_environment_summary(summary, written, build_s)
+    return EXIT_OK
+
+
+def _cmd_run(args) -> int:
+    summary, written, build_s = _write_environment(args)
+    _print_environment_summary(summary, written, build_s)
+    # Planning and simulation arrive with later versions; this run does not pretend to them.
+    print("planning       not available in this version: the run built the environment only")
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``auvfleet`` console script; returns the exit status."""
+    args = _parser().parse_args(argv)
+    handlers = {"scenario": _cmd_scenario, "env": _cmd_env, "run": _cmd_run}
+    try:
+        return handlers[args.command](args)
+    except ScenarioError as exc:
+        for line in exc.problems:
+            print(line, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except UsageError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,172 @@
+"""Build an :class:`Environment` from a validated :class:`~auvfleet.scenario.Scenario`.
+
+Random draws: the scenario seed feeds a :class:`numpy.random.SeedSequence` whose children
+seed independent streams (terrain noise first), so adding a new random part later does not
+shift the streams of the existing ones.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvfleet.environment.currents import FrozenLambOseenCurrent, LayeredCurrent, Vortex
+from auvfleet.environment.density import DensityField
+from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
+from auvfleet.environment.environment import Environment
+from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObstacles
+from auvfleet.environment.terrain import SeamountShape, Terrain, grid_axis
+from auvfleet.scenario.model import Scenario
+
+#: Spacing of the occupancy grid behind the density field [m].
+DENSITY_RESOLUTION = 2.0
+
+# Child indices of the scenario's SeedSequence, one per random part.
+_TERRAIN_STREAM = 0
+_N_STREAMS = 4
+
+
+def scenario_streams(seed: int) -> list[np.random.SeedSequence]:
+    """Independent seed sequences for the random parts of a scenario."""
+    return np.random.SeedSequence(seed).spawn(_N_STREAMS)
+
+
+def domain_bounds(scenario: Scenario) -> np.ndarray:
+    """The domain box as an array [[x_min, x_max], [y_min, y_max], [z_min, z_max]] [m]."""
+    d = scenario.domain
+    return np.array([d.x, d.y, d.z], dtype=np.float64)
+
+
+def build_terrain(scenario: Scenario, heights: np.ndarray | None = None, seed=None) -> Terrain:
+    """The seabed of ``scenario``: from ``heights`` (ny, nx) if given, else procedural."""
+    seed = scenario.seed if seed is None else seed
+    x, y = terrain_axes(scenario)
+    if heights is not None:
+        return Terrain(x, y, heights)
+    if scenario.terrain.procedural is None:
+        raise ValueError("terrain.file: the height grid was not loaded")
+    p = scenario.terrain.procedural
+    rng = np.random.default_rng(scenario_streams(seed)[_TERRAIN_STREAM])
+    mounts = [SeamountShape(m.center, m.height, m.sigma) for m in scenario.seamounts]
+    return Terrain.procedural(
+        x,
+        y,
+        amplitude=p.amplitude,
+        scale=p.scale,
+        offset=p.offset,
+        noise_std=p.noise_std,
+        noise_length=p.noise_length,
+        roughness_std=p.roughness_std,
+        seamounts=mounts,
+        rng=rng,
+    )
+
+
+def terrain_axes(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Node coordinates (x (nx,), y (ny,)) of the terrain grid [m]."""
+    res = scenario.terrain.resolution
+    return grid_axis(*scenario.domain.x, res), grid_axis(*scenario.domain.y, res)
+
+
+def build_obstacles(scenario: Scenario) -> StaticObstacles:
+    """The static solids of ``scenario``."""
+    return StaticObstacles(
+        [CylinderSolid(c.name, c.center, c.radius, c.height) for c in scenario.cylinders],
+        [CuboidSolid(c.name, c.corner, c.size, c.height) for c in scenario.cuboids],
+    )
+
+
+def build_dynamic(scenario: Scenario, terrain: Terrain) -> DynamicObstacles:
+    """The moving obstacles of ``scenario``, kept above ``terrain``."""
+    d = scenario.dynamic
+    model = DynamicModel(
+        tendency_gain=d.tendency_gain,
+        damping=d.damping,
+        damping_model=d.damping_model,
+        accel_noise_var=d.accel_noise_var,
+        velocity_noise=d.velocity_noise,
+        position_noise=d.position_noise,
+        terrain_margin=d.terrain_margin,
+    )
+    obs = d.obstacles
+    return DynamicObstacles(
+        [o.name for o in obs],
+        [d.radius if o.radius is None else o.radius for o in obs],
+        np.array([o.start for o in obs]).reshape(-1, 3),
+        np.array([o.velocity for o in obs]).reshape(-1, 3),
+        [np.array(o.waypoints) for o in obs],
+        model,
+        terrain.floor_height,
+        domain_bounds(scenario),
+    )
+
+
+def build_current(scenario: Scenario):
+    """The current field: the layered Navier–Stokes solve, or the frozen analytic mode."""
+    c = scenario.current
+    layers_z = np.array([layer.z for layer in c.layers])
+    backgrounds = np.array([layer.background for layer in c.layers])
+    vortices = [
+        Vortex(
+            center=v.center,
+            circulation=v.circulation,
+            core_radius=v.core_radius,
+            layers=None if v.layers is None else tuple(v.layers),
+        )
+        for v in c.vortices
+    ]
+    common = dict(
+        layers_z=layers_z,
+        backgrounds=backgrounds,
+        vortices=vortices,
+        nu=c.viscosity,
+        domain_x=scenario.domain.x,
+        domain_y=scenario.domain.y,
+        margin=c.margin,
+        grid=c.grid,
+        duration=c.duration,
+        snapshot_dt=c.snapshot_dt,
+    )
+    if c.mode == "frozen":
+        return FrozenLambOseenCurrent(**common)
+    return LayeredCurrent.from_navier_stokes(**common, cfl=c.cfl)
+
+
+def build_density(scenario: Scenario, terrain: Terrain, obstacles: StaticObstacles):
+    """The density field of SPEC §1.7 from the static scene."""
+
+    def is_blocked(points: np.ndarray) -> np.ndarray:
+        below = points[..., 2] < terrain.height(points)
+        return below | (obstacles.clearance(points) < 0.0)
+
+    return DensityField.from_occupancy(
+        domain_bounds(scenario), DENSITY_RESOLUTION, is_blocked, scenario.density_radius
+    )
+
+
+def build_environment(
+    scenario: Scenario, *, terrain_heights: np.ndarray | None = None, seed: int | None = None
+) -> Environment:
+    """Resolve ``scenario`` into an :class:`Environment`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+    terrain_heights : ndarray, shape (ny, nx), optional
+        The height grid of a file-based terrain (the loader reads it).
+    seed : int, optional
+        Overrides ``scenario.seed``.
+    """
+    seed = scenario.seed if seed is None else seed
+    terrain = build_terrain(scenario, terrain_heights, seed)
+    obstacles = build_obstacles(scenario)
+    return Environment(
+        domain_bounds(scenario),
+        terrain,
+        obstacles,
+        build_dynamic(scenario, terrain),
+        build_current(scenario),
+        build_density(scenario, terrain, obstacles),
+        seed=seed,
+        name=scenario.name,
+    )

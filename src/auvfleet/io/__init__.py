@@ -1,0 +1,1 @@
+"""File formats: what auvfleet writes for other tools to read."""

@@ -1,0 +1,94 @@
+"""Checks of a scenario that need its resolved terrain and solids.
+
+Field-by-field checks live in :mod:`auvfleet.scenario.model`; these ones look at the scene:
+where the AUVs start and end, whether names are unique, whether layer indices exist.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvfleet.environment.build import build_obstacles, build_terrain, domain_bounds
+from auvfleet.scenario.model import Scenario
+
+
+def _duplicates(names: list[str], path: str) -> list[str]:
+    seen: dict[str, int] = {}
+    problems = []
+    for i, name in enumerate(names):
+        if name in seen:
+            problems.append(f"{path}[{i}].name: {name!r} is already used by {path}[{seen[name]}]")
+        seen.setdefault(name, i)
+    return problems
+
+
+def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = None) -> list[str]:
+    """Every problem of ``scenario`` that only the resolved scene shows, one line each."""
+    problems: list[str] = []
+    problems += _duplicates([a.name for a in scenario.auvs], "auvs")
+    problems += _duplicates([o.name for o in scenario.dynamic.obstacles], "dynamic.obstacles")
+    solid_names = [c.name for c in scenario.cylinders] + [c.name for c in scenario.cuboids]
+    seen: set[str] = set()
+    for i, name in enumerate(solid_names):
+        where = f"cylinders[{i}]" if i < len(scenario.cylinders) else (
+            f"cuboids[{i - len(scenario.cylinders)}]"
+        )
+        if name in seen:
+            problems.append(f"{where}.name: {name!r} names another solid too")
+        seen.add(name)
+
+    n_layers = len(scenario.current.layers)
+    for i, vortex in enumerate(scenario.current.vortices):
+        for j, layer in enumerate(vortex.layers or []):
+            if layer >= n_layers:
+                problems.append(
+                    f"current.vortices[{i}].layers[{j}]: layer {layer} does not exist "
+                    f"(there are {n_layers}, indexed from 0)"
+                )
+
+    bounds = domain_bounds(scenario)
+    terrain = build_terrain(scenario, terrain_heights)
+    obstacles = build_obstacles(scenario)
+
+    def place_problem(point, path: str, check_solids: bool = True) -> str | None:
+        p = np.asarray(point, dtype=np.float64)
+        outside = [
+            axis
+            for axis, k in zip("xyz", range(3), strict=True)
+            if not bounds[k, 0] <= p[k] <= bounds[k, 1]
+        ]
+        if outside:
+            return f"{path}: {p.tolist()} is outside the domain in {', '.join(outside)}"
+        seabed = float(terrain.height(p))
+        if p[2] <= seabed:
+            return f"{path}: below the seabed (z = {p[2]:g} m, seabed at {seabed:.2f} m)"
+        if check_solids and len(obstacles):
+            clearance, nearest = obstacles.clearance_and_nearest(p)
+            if clearance < 0:
+                k = int(nearest)
+                return f"{path}: inside {obstacles.kinds[k]} {obstacles.names[k]!r}"
+        return None
+
+    for i, auv in enumerate(scenario.auvs):
+        for what in ("start", "goal"):
+            problem = place_problem(getattr(auv, what), f"auvs[{i}].{what}")
+            if problem:
+                problems.append(problem)
+    starts = np.array([a.start for a in scenario.auvs])
+    d_safe = scenario.safety.d_safe
+    for i in range(len(starts)):
+        for j in range(i):
+            gap = float(np.linalg.norm(starts[i] - starts[j]))
+            if gap < d_safe:
+                problems.append(
+                    f"auvs[{i}].start: {gap:.2f} m from auvs[{j}] {scenario.auvs[j].name!r}, "
+                    f"closer than safety.d_safe = {d_safe:g} m"
+                )
+    for i, obs in enumerate(scenario.dynamic.obstacles):
+        for path, point in [(f"dynamic.obstacles[{i}].start", obs.start)] + [
+            (f"dynamic.obstacles[{i}].waypoints[{j}]", w) for j, w in enumerate(obs.waypoints)
+        ]:
+            problem = place_problem(point, path, check_solids=False)
+            if problem and "outside" in problem:
+                problems.append(problem)
+    return problems

@@ -1,0 +1,213 @@
+"""Load a scenario from TOML text, a file or a built-in name, reporting every problem.
+
+Problems are collected, not raised one at a time: a :class:`ScenarioError` carries one
+line per problem, each naming the field path and what is wrong, for example
+``auvs[1].start: inside cylinder 'sonar-1'``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from pydantic import ValidationError
+
+from auvfleet.scenario.model import Scenario
+
+#: Names of the scenarios shipped with the package (``data/<name>.toml``).
+BUILTIN_SCENARIOS = ("default",)
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; ``problems`` holds one line per problem."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+@dataclass(frozen=True)
+class LoadedScenario:
+    """A validated scenario with where it came from and the data files it names."""
+
+    scenario: Scenario
+    source: str
+    """The file path, or ``builtin:<name>``."""
+    text: str
+    terrain_heights: np.ndarray | None = None
+    """The height grid of a file-based terrain, shape (ny, nx) [m]."""
+
+
+def builtin_scenario_text(name: str) -> str:
+    """The TOML text of the built-in scenario ``name``."""
+    if name not in BUILTIN_SCENARIOS:
+        raise ScenarioError(
+            [f"scenario: no built-in scenario {name!r} (built-ins: {', '.join(BUILTIN_SCENARIOS)})"]
+        )
+    return resources.files("auvfleet.scenario").joinpath(f"data/{name}.toml").read_text("utf-8")
+
+
+def load_scenario(spec: str | Path | None = None, *, check: bool = True) -> LoadedScenario:
+    """Load and validate a scenario from a file path or a built-in name.
+
+    Parameters
+    ----------
+    spec : str or Path, optional
+        A path to a TOML file, or the name of a built-in scenario; ``default`` if omitted.
+        An existing file wins over a built-in of the same name.
+    check : bool
+        Also run the checks that need the resolved terrain and solids (starts inside a
+        solid, below the seabed, ...). On by default.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found, one per line.
+    """
+    spec = "default" if spec is None else spec
+    path = Path(spec)
+    if path.is_file():
+        try:
+            text = path.read_text("utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError([f"scenario: cannot read {str(path)!r}: {exc}"]) from None
+        return parse_scenario(text, source=str(path), base_dir=path.parent, check=check)
+    if str(spec) in BUILTIN_SCENARIOS:
+        return parse_scenario(
+            builtin_scenario_text(str(spec)), source=f"builtin:{spec}", check=check
+        )
+    raise ScenarioError(
+        [
+            f"scenario: no file {str(spec)!r} and no built-in scenario of that name "
+            f"(built-ins: {', '.join(BUILTIN_SCENARIOS)})"
+        ]
+    )
+
+
+def parse_scenario(
+    text: str, *, source: str = "<string>", base_dir: Path | None = None, check: bool = True
+) -> LoadedScenario:
+    """Parse and validate scenario TOML ``text``; see :func:`load_scenario`."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError([_toml_syntax_problem(exc)]) from None
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(_validation_problems(exc)) from None
+    heights = None
+    problems: list[str] = []
+    if scenario.terrain.file is not None:
+        heights, problems = _read_terrain_file(scenario, base_dir or Path.cwd())
+    if check and not problems:
+        # Imported here: the checks resolve terrain and solids, which loading alone needs not.
+        from auvfleet.scenario.checks import scenario_problems
+
+        problems = scenario_problems(scenario, heights)
+    if problems:
+        raise ScenarioError(problems)
+    return LoadedScenario(scenario, source, text, heights)
+
+
+def _toml_syntax_problem(exc: tomllib.TOMLDecodeError) -> str:
+    msg = str(exc)
+    m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+    if m:
+        reason = msg[: m.start()].strip()
+        return f"toml: syntax error at line {m.group(1)}, column {m.group(2)}: {reason}"
+    m = re.search(r"\(at end of document\)", msg)
+    if m:
+        return f"toml: syntax error at end of document: {msg[: m.start()].strip()}"
+    return f"toml: syntax error: {msg}"
+
+
+def field_path(loc: tuple) -> str:
+    """``('auvs', 1, 'start', 0)`` → ``auvs[1].start[0]``."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "scenario"
+
+
+def _describe(value) -> str:
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, (dict, list)):
+        return type(value).__name__
+    return repr(value)
+
+
+def _validation_problems(exc: ValidationError) -> list[str]:
+    problems = []
+    short_vectors: dict[tuple, int] = {}
+    for err in exc.errors(include_url=False):
+        # Unions add the branch's type name to the location; it means nothing to a user.
+        loc = tuple(p for p in err["loc"] if p not in ("float", "int", "bool", "str"))
+        kind = err["type"]
+        got = err.get("input")
+        if kind == "missing" and loc and isinstance(loc[-1], int):
+            # A fixed-length vector given too few values: one line for the vector, not one
+            # per missing position.
+            short_vectors[loc[:-1]] = max(short_vectors.get(loc[:-1], 0), loc[-1] + 1)
+            continue
+        if kind == "missing":
+            msg = "missing required field"
+        elif kind == "extra_forbidden":
+            msg = "unknown key"
+        elif kind == "finite_number":
+            msg = f"must be a finite number (got {_describe(got)})"
+        elif kind == "value_error":
+            msg = str(err["ctx"]["error"]) if "ctx" in err else err["msg"]
+        elif kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+            sign = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(
+                kind, "<="
+            )
+            limit = next(iter(err["ctx"].values()))
+            msg = f"must be {sign} {limit:g} (got {_describe(got)})"
+        elif kind == "too_long":
+            msg = f"must have at most {err['ctx']['max_length']} values (got {err['ctx']['actual_length']})"
+        elif kind.endswith("_type") or kind.endswith("_parsing"):
+            msg = f"{err['msg'].replace('Input should be', 'must be')} (got {_describe(got)})"
+        else:
+            msg = err["msg"].replace("Input should be", "must be")
+        problems.append(f"{field_path(loc)}: {msg}")
+    for loc, length in short_vectors.items():
+        problems.append(f"{field_path(loc)}: must have {length} values")
+    return problems
+
+
+def _read_terrain_file(scenario: Scenario, base_dir: Path) -> tuple[np.ndarray | None, list]:
+    from auvfleet.environment.build import terrain_axes
+
+    name = scenario.terrain.file
+    path = Path(name) if Path(name).is_absolute() else base_dir / name
+    if not path.is_file():
+        return None, [f"terrain.file: no such file {str(path)!r}"]
+    try:
+        if path.suffix.lower() == ".npy":
+            heights = np.load(path, allow_pickle=False)
+        elif path.suffix.lower() == ".csv":
+            heights = np.loadtxt(path, delimiter=",", ndmin=2)
+        else:
+            return None, [f"terrain.file: unsupported format {path.suffix!r} (use .npy or .csv)"]
+    except (OSError, ValueError) as exc:
+        return None, [f"terrain.file: cannot read {str(path)!r}: {exc}"]
+    x, y = terrain_axes(scenario)
+    expected = (y.size, x.size)
+    if heights.shape != expected:
+        return None, [
+            f"terrain.file: grid has shape {heights.shape}, expected (ny, nx) = {expected} "
+            f"for the domain at resolution {scenario.terrain.resolution} m"
+        ]
+    if not np.issubdtype(heights.dtype, np.number) or not np.all(np.isfinite(heights)):
+        return None, ["terrain.file: heights must be finite numbers"]
+    return heights.astype(np.float64), []

@@ -1,0 +1,319 @@
+"""The scenario as validated data: the structure of a scenario file.
+
+Every section of a scenario file is a pydantic model here. The models check what can be
+checked field by field (types, finiteness, signs, lengths, unknown keys); the checks that
+need the environment (a start inside a solid, below the seabed, ...) live in
+:mod:`auvfleet.scenario.checks`. All lengths are metres, times seconds, speeds m/s,
+angles radians, in the ENU frame with z up (SPEC §0).
+
+Scalars are *strict*: ``"1.5"`` or ``true`` is not accepted where a number is expected,
+because a silently coerced value is a silently wrong scenario.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+
+Float = Annotated[float, Strict()]
+Int = Annotated[int, Strict()]
+Str = Annotated[str, Strict()]
+Bool = Annotated[bool, Strict()]
+PositiveFloat = Annotated[float, Strict(), Field(gt=0)]
+NonNegativeFloat = Annotated[float, Strict(), Field(ge=0)]
+PositiveInt = Annotated[int, Strict(), Field(gt=0)]
+Vec2 = Annotated[tuple[Float, Float], Strict(False)]
+Vec3 = Annotated[tuple[Float, Float, Float], Strict(False)]
+PositiveVec2 = Annotated[tuple[PositiveFloat, PositiveFloat], Strict(False)]
+NonNegativeVec3 = Annotated[
+    tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat], Strict(False)
+]
+Name = Annotated[str, Strict(), Field(min_length=1)]
+Scalar = Float | Int | Bool | Str
+
+
+class _Section(BaseModel):
+    """Base of every section: unknown keys and NaN/inf are errors, models are frozen."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+def _check_range(value: tuple[float, float], what: str) -> None:
+    if not value[0] < value[1]:
+        raise ValueError(f"{what} must be [min, max] with min < max (got {list(value)})")
+
+
+class Domain(_Section):
+    """The box [x_min, x_max] × [y_min, y_max] × [z_min, z_max] [m]; z_max is the surface."""
+
+    x: Vec2
+    y: Vec2
+    z: Vec2
+
+    @model_validator(mode="after")
+    def _ranges(self) -> Domain:
+        errors = []
+        for axis in ("x", "y", "z"):
+            if not getattr(self, axis)[0] < getattr(self, axis)[1]:
+                errors.append(f"{axis} must be [min, max] with min < max")
+        if errors:
+            raise ValueError("; ".join(errors))
+        return self
+
+
+class ProceduralTerrain(_Section):
+    """Parameters of the procedural base terrain of SPEC §1.1 and the roughness of §1.3."""
+
+    amplitude: Float = 2.0
+    """Vertical scale A of the base wave [m]."""
+    scale: PositiveFloat = 10.0
+    """Horizontal scale s [m]: x' = x / s."""
+    offset: Float = 8.0
+    """Offset h0 [m]."""
+    noise_std: NonNegativeFloat = 1.0
+    """Standard deviation σ_b of the smoothed base noise [m]."""
+    noise_length: PositiveFloat = 4.0
+    """Correlation length ℓ_b of the base noise (Gaussian kernel sigma) [m]."""
+    roughness_std: NonNegativeFloat = 0.5
+    """Standard deviation of the small roughness of §1.3 [m]."""
+
+
+class Terrain(_Section):
+    """The seabed height map: a regular grid filled procedurally or from a file."""
+
+    resolution: PositiveFloat = 1.0
+    """Grid spacing [m] in x and y."""
+    procedural: ProceduralTerrain | None = None
+    file: Str | None = None
+    """A height grid: ``.npy`` or ``.csv`` of shape (ny, nx) matching the domain and
+    resolution, heights z [m] positive up. Relative paths are relative to the scenario."""
+
+    @model_validator(mode="after")
+    def _one_source(self) -> Terrain:
+        if (self.procedural is None) == (self.file is None):
+            raise ValueError("give exactly one of [terrain.procedural] or terrain.file")
+        return self
+
+
+class Seamount(_Section):
+    """A Gaussian seamount (SPEC §1.2)."""
+
+    center: Vec2
+    height: PositiveFloat
+    sigma: PositiveVec2
+
+
+class Cylinder(_Section):
+    """A vertical solid cylinder from the seabed up to ``height`` (sonar threat zone)."""
+
+    name: Name
+    center: Vec2
+    radius: PositiveFloat
+    height: PositiveFloat
+    """Height of the top, z [m]."""
+
+
+class Cuboid(_Section):
+    """An axis-aligned solid box from the seabed up to ``height`` (reef / structure)."""
+
+    name: Name
+    corner: Vec2
+    """Lower-left corner (x, y) [m]."""
+    size: PositiveVec2
+    """Lengths (L_x, L_y) [m]."""
+    height: PositiveFloat
+
+
+class DynamicObstacleSpec(_Section):
+    """One moving sphere: where it starts and the waypoints it cycles through."""
+
+    name: Name
+    start: Vec3
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+    waypoints: Annotated[list[Vec3], Field(min_length=1)]
+    radius: PositiveFloat | None = None
+    """Overrides ``dynamic.radius`` for this obstacle [m]."""
+
+
+class DynamicObstacles(_Section):
+    """The Newtonian model of SPEC §1.5, shared by all moving obstacles."""
+
+    radius: PositiveFloat = 4.0
+    """R_obs [m]."""
+    tendency_gain: NonNegativeFloat = 0.3
+    """κ [m/s²]: acceleration towards the current waypoint."""
+    damping: NonNegativeFloat = 0.2
+    """γ: linear [1/s] or quadratic [1/m] damping coefficient."""
+    damping_model: Literal["linear", "quadratic"] = "linear"
+    accel_noise_var: NonNegativeVec3 = (0.2, 0.2, 0.1)
+    """Diagonal covariance of the acceleration noise ξ_a [m²/s⁴]."""
+    velocity_noise: NonNegativeFloat = 0.02
+    """σ_v: standard deviation of the per-step velocity noise [m/s]."""
+    position_noise: NonNegativeFloat = 0.01
+    """σ_p: standard deviation of the per-step position noise [m]."""
+    terrain_margin: NonNegativeFloat = 2.0
+    """Δh_safe: the least height above the base terrain [m]."""
+    obstacles: list[DynamicObstacleSpec] = []
+
+
+class CurrentLayer(_Section):
+    z: Float
+    """Height of the layer [m]."""
+    background: Vec2
+    """Uniform background current (u, v) [m/s]."""
+
+
+class VortexSpec(_Section):
+    center: Vec2
+    circulation: Float
+    """Γ [m²/s]; positive is counter-clockwise."""
+    core_radius: PositiveFloat
+    layers: list[Annotated[int, Strict(), Field(ge=0)]] | None = None
+    """Indices of the layers the vortex lives in; all layers when omitted."""
+
+
+class Current(_Section):
+    """The layered current model of SPEC §1.6."""
+
+    mode: Literal["navier-stokes", "frozen"] = "navier-stokes"
+    viscosity: PositiveFloat = 0.5
+    """Eddy viscosity ν [m²/s]."""
+    duration: PositiveFloat = 400.0
+    """Simulated time covered by the solve [s]; the field is held after it."""
+    snapshot_dt: PositiveFloat = 5.0
+    """Spacing of the stored snapshots [s]."""
+    grid: Annotated[int, Strict(), Field(ge=16)] = 128
+    """Solver grid points per side of the periodic square."""
+    margin: NonNegativeFloat = 30.0
+    """Margin of the periodic square around the domain [m]."""
+    cfl: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
+    layers: Annotated[list[CurrentLayer], Field(min_length=1)]
+    vortices: list[VortexSpec] = []
+
+    @model_validator(mode="after")
+    def _layers_sorted(self) -> Current:
+        zs = [layer.z for layer in self.layers]
+        if any(b <= a for a, b in zip(zs, zs[1:], strict=False)):
+            raise ValueError("layers must be listed with strictly increasing z")
+        return self
+
+
+class Safety(_Section):
+    d_safe: PositiveFloat = 5.0
+    """Least separation between two AUVs [m]."""
+    delta_min: PositiveFloat = 3.0
+    """Width of the threat band around solids [m]."""
+    d_com: PositiveFloat = 50.0
+    """Communication range [m]."""
+    t_resp: PositiveFloat = 0.5
+    """Reserved response time [s]."""
+
+
+class AUV(_Section):
+    name: Name
+    start: Vec3
+    goal: Vec3
+    speed: PositiveFloat = 1.5
+    """Cruise speed V through the water [m/s]."""
+    max_speed: PositiveFloat = 2.0
+    max_accel: PositiveFloat = 0.5
+    """[m/s²]."""
+    max_yaw_rate: PositiveFloat = 0.5
+    """[rad/s]."""
+    max_yaw_accel: PositiveFloat = 0.5
+    """[rad/s²]."""
+    max_vertical_speed: PositiveFloat = 0.5
+    max_vertical_accel: PositiveFloat = 0.25
+    sensing_range: PositiveFloat = 30.0
+    altitude: Annotated[tuple[NonNegativeFloat, PositiveFloat], Strict(False)] = (3.0, 40.0)
+    """Altitude band [Δh_min, Δh_max] above the seabed [m]."""
+    arrival_time: PositiveFloat | None = None
+    """Required arrival time t̂ [s] (timeliness objective), if any."""
+
+    @model_validator(mode="after")
+    def _limits(self) -> AUV:
+        problems = []
+        if self.speed > self.max_speed:
+            problems.append(f"speed {self.speed} exceeds max_speed {self.max_speed}")
+        if not self.altitude[0] < self.altitude[1]:
+            problems.append("altitude must be [min, max] with min < max")
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
+
+
+class Weights(_Section):
+    """Weights of the total fitness J (SPEC §3); the paper's weighting by default."""
+
+    length: NonNegativeFloat = 1.0
+    energy: NonNegativeFloat = 1.0
+    smoothness: NonNegativeFloat = 1.0
+    threat: NonNegativeFloat = 100.0
+    separation: NonNegativeFloat = 1.0
+
+
+class Planner(_Section):
+    """The global planner's problem size and budget (SPEC §2–§4, Table 1)."""
+
+    algorithm: Name = "imopso"
+    particles: PositiveInt = 100
+    iterations: PositiveInt = 100
+    knots: PositiveInt = 10
+    samples: Annotated[int, Strict(), Field(ge=4)] = 200
+    topology: Literal["all", "chain"] = "all"
+    weights: Weights = Weights()
+
+
+class DWA(_Section):
+    """The local planner's settings (SPEC §5, Table 1)."""
+
+    samples: PositiveInt = 50
+    horizon: PositiveInt = 10
+    """T_p: rollout steps."""
+    vertical_levels: PositiveInt = 3
+    yaw_resolution: PositiveFloat = 0.1
+    """Δω_base [rad/s]."""
+    weight_rates: Annotated[list[Float], Field(min_length=4, max_length=4)] = [
+        0.5,
+        1.0,
+        0.3,
+        0.7,
+    ]
+    """λ of the softmax weights for goal, obstacle, smoothness and energy."""
+
+
+class Mission(_Section):
+    dt: PositiveFloat = 0.5
+    """Execution step Δt [s]."""
+    jerk_limit: PositiveFloat = 2.0
+    """J_max [m/s³]."""
+    prediction_blend: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.7
+    """α of the prediction–correction blend."""
+
+
+class Scenario(_Section):
+    """A whole scenario: environment, fleet and algorithm settings."""
+
+    name: Name
+    description: Str = ""
+    seed: Annotated[int, Strict(), Field(ge=0)] = 0
+    """Seeds every random draw of the environment (terrain noise, obstacle noise)."""
+    density_radius: PositiveFloat = 10.0
+    """r_ρ of the local obstacle density (SPEC §1.7) [m]."""
+    density_max: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
+    """ρ_max of SPEC §1.7."""
+    domain: Domain
+    terrain: Terrain
+    seamounts: list[Seamount] = []
+    cylinders: list[Cylinder] = []
+    cuboids: list[Cuboid] = []
+    dynamic: DynamicObstacles = DynamicObstacles()
+    current: Current
+    safety: Safety = Safety()
+    auvs: Annotated[list[AUV], Field(min_length=1)]
+    planner: Planner = Planner()
+    algorithms: dict[str, dict[str, Scalar]] = {}
+    """Per-algorithm parameters, e.g. ``[algorithms.imopso]``; checked by the optimizer."""
+    dwa: DWA = DWA()
+    mission: Mission = Mission()

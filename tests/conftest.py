@@ -1,0 +1,100 @@
+"""Shared fixtures: a small scenario that builds in milliseconds."""
+
+from __future__ import annotations
+
+import pytest
+
+SMALL_SCENARIO = """\
+name = "small"
+description = "A small scene for tests"
+seed = 7
+
+[domain]
+x = [0.0, 100.0]
+y = [0.0, 80.0]
+z = [0.0, 50.0]
+
+[terrain]
+resolution = 2.0
+
+[terrain.procedural]
+amplitude = 2.0
+scale = 10.0
+offset = 5.0
+noise_std = 0.5
+noise_length = 4.0
+roughness_std = 0.2
+
+[[seamounts]]
+center = [30.0, 40.0]
+height = 25.0
+sigma = [8.0, 8.0]
+
+[[cylinders]]
+name = "sonar-1"
+center = [60.0, 40.0]
+radius = 8.0
+height = 40.0
+
+[[cuboids]]
+name = "reef-1"
+corner = [75.0, 10.0]
+size = [10.0, 15.0]
+height = 20.0
+
+[dynamic]
+radius = 3.0
+
+[[dynamic.obstacles]]
+name = "fish-1"
+start = [50.0, 20.0, 30.0]
+waypoints = [[50.0, 70.0, 30.0], [50.0, 20.0, 30.0]]
+
+[current]
+mode = "frozen"
+duration = 100.0
+snapshot_dt = 10.0
+grid = 32
+margin = 10.0
+
+[[current.layers]]
+z = 10.0
+background = [0.1, 0.0]
+
+[[current.layers]]
+z = 40.0
+background = [0.2, 0.05]
+
+[[current.vortices]]
+center = [40.0, 40.0]
+circulation = 20.0
+core_radius = 10.0
+
+[[auvs]]
+name = "a"
+start = [5.0, 10.0, 30.0]
+goal = [95.0, 70.0, 30.0]
+
+[[auvs]]
+name = "b"
+start = [5.0, 30.0, 30.0]
+goal = [95.0, 50.0, 30.0]
+"""
+
+
+@pytest.fixture
+def small_text() -> str:
+    """TOML text of the small test scenario."""
+    return SMALL_SCENARIO
+
+
+@pytest.fixture
+def write_scenario(tmp_path):
+    """Write scenario TOML text to a file in a temporary folder and return its path."""
+
+    def write(text: str, name: str = "scenario.toml"):
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    return write
