@@ -121,14 +121,14 @@ def build_current(scenario: Scenario):
         nu=c.viscosity,
         domain_x=scenario.domain.x,
         domain_y=scenario.domain.y,
-        margin=c.margin,
-        grid=c.grid,
         duration=c.duration,
         snapshot_dt=c.snapshot_dt,
     )
     if c.mode == "frozen":
-        return FrozenLambOseenCurrent(**common)
-    return LayeredCurrent.from_navier_stokes(**common, cfl=c.cfl)
+        # Sample the analytic field at the spacing the solver grid would have.
+        extent = max(np.ptp(scenario.domain.x), np.ptp(scenario.domain.y))
+        return FrozenLambOseenCurrent(**common, spacing=(extent + 2 * c.margin) / c.grid)
+    return LayeredCurrent.from_navier_stokes(**common, margin=c.margin, grid=c.grid, cfl=c.cfl)
 
 
 def build_density(scenario: Scenario, terrain: Terrain, obstacles: StaticObstacles):
