@@ -82,6 +82,12 @@ goal = [95.0, 50.0, 30.0]
 """
 
 
+@pytest.fixture(scope="session")
+def small_scenario_text() -> str:
+    """TOML text of the small test scenario, for module-scoped fixtures."""
+    return SMALL_SCENARIO
+
+
 @pytest.fixture
 def small_text() -> str:
     """TOML text of the small test scenario."""

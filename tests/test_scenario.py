@@ -62,7 +62,7 @@ def test_show_summarises(capsys):
 
 BAD_CASES = {
     "toml-syntax": (
-        ('seed = 7', 'seed = = 7'),
+        ("seed = 7", "seed = = 7"),
         "toml: syntax error at line 3",
     ),
     "unknown-key": (
@@ -82,7 +82,7 @@ BAD_CASES = {
         "seed: must be a valid integer (got True)",
     ),
     "wrong-vector-length": (
-        ('start = [5.0, 10.0, 30.0]', "start = [5.0, 10.0]"),
+        ("start = [5.0, 10.0, 30.0]", "start = [5.0, 10.0]"),
         "auvs[0].start: must have 3 values",
     ),
     "too-long-vector": (
@@ -90,7 +90,7 @@ BAD_CASES = {
         "cylinders[0].center: must have at most 2 values (got 3)",
     ),
     "missing-field": (
-        ('goal = [95.0, 70.0, 30.0]\n', ""),
+        ("goal = [95.0, 70.0, 30.0]\n", ""),
         "auvs[0].goal: missing required field",
     ),
     "nan": (
@@ -110,7 +110,7 @@ BAD_CASES = {
         "cuboids[0].size[1]: must be > 0 (got -15.0)",
     ),
     "zero-speed": (
-        ('goal = [95.0, 50.0, 30.0]', "goal = [95.0, 50.0, 30.0]\nspeed = 0.0"),
+        ("goal = [95.0, 50.0, 30.0]", "goal = [95.0, 50.0, 30.0]\nspeed = 0.0"),
         "auvs[1].speed: must be > 0 (got 0.0)",
     ),
     "zero-grid-spacing": (

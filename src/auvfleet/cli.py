@@ -78,7 +78,7 @@ def _seed(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {text!r})")
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {text!r})") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {value})")
     return value

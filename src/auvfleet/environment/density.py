@@ -70,7 +70,7 @@ class DensityField:
         """Build the grid by asking ``is_blocked(points (..., 3)) -> bool`` at cell centres."""
         axes = []
         for lo, hi in np.asarray(bounds, dtype=np.float64):
-            n = max(1, int(round((hi - lo) / resolution)))
+            n = max(1, round((hi - lo) / resolution))
             step = (hi - lo) / n
             axes.append(lo + step * (np.arange(n) + 0.5))
         x, y, z = axes

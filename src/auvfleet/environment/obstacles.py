@@ -72,9 +72,7 @@ def _min_clearance_kernel(pts, cyl, cub, out, nearest):  # pragma: no cover - ji
                 best = d
                 which = j
         for k in range(ncub):
-            d = _cuboid_sdf(
-                px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4]
-            )
+            d = _cuboid_sdf(px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4])
             if d < best:
                 best = d
                 which = ncyl + k
@@ -166,7 +164,7 @@ class StaticObstacles:
             )
             parts.append(outside + np.minimum(np.maximum(np.maximum(qx, qy), qz), 0))
         if not parts:
-            return np.empty(p.shape[:-2] + (0,))
+            return np.empty((*p.shape[:-2], 0))
         return np.concatenate(parts, axis=-1)
 
     def footprint_heights(self, gx: np.ndarray, gy: np.ndarray) -> np.ndarray:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from scipy.ndimage import gaussian_filter
@@ -25,7 +25,7 @@ def grid_axis(lo: float, hi: float, resolution: float) -> np.ndarray:
 
     The end points are always nodes, so the grid covers the domain exactly.
     """
-    n = max(2, int(round((hi - lo) / resolution)) + 1)
+    n = max(2, round((hi - lo) / resolution) + 1)
     return np.linspace(lo, hi, n)
 
 

@@ -25,7 +25,9 @@ def environment_summary(env: Environment, scenario) -> dict:
         "format_version": FORMAT_VERSION,
         "name": scenario.name,
         "seed": env.seed,
-        "domain": {axis: [float(lo), float(hi)] for axis, (lo, hi) in zip("xyz", env.bounds)},
+        "domain": {
+            axis: [float(lo), float(hi)] for axis, (lo, hi) in zip("xyz", env.bounds, strict=True)
+        },
         "terrain": {
             "resolution": list(env.terrain.resolution),
             "shape": list(env.terrain.heights.shape),
@@ -51,7 +53,9 @@ def environment_summary(env: Environment, scenario) -> dict:
                 "start": env.dynamic.starts[i].tolist(),
                 "waypoints": env.dynamic.waypoints[i, : env.dynamic.waypoint_counts[i]].tolist(),
             }
-            for i, (name, radius) in enumerate(zip(env.dynamic.names, env.dynamic.radii))
+            for i, (name, radius) in enumerate(
+                zip(env.dynamic.names, env.dynamic.radii, strict=True)
+            )
         ],
         "current": {
             "mode": cur.mode,

@@ -30,8 +30,10 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
     solid_names = [c.name for c in scenario.cylinders] + [c.name for c in scenario.cuboids]
     seen: set[str] = set()
     for i, name in enumerate(solid_names):
-        where = f"cylinders[{i}]" if i < len(scenario.cylinders) else (
-            f"cuboids[{i - len(scenario.cylinders)}]"
+        where = (
+            f"cylinders[{i}]"
+            if i < len(scenario.cylinders)
+            else (f"cuboids[{i - len(scenario.cylinders)}]")
         )
         if name in seen:
             problems.append(f"{where}.name: {name!r} names another solid too")

@@ -96,7 +96,7 @@ def parse_scenario(
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError([_toml_syntax_problem(exc)]) from None
+        raise ScenarioError([_toml_syntax_problem(exc, text)]) from None
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
@@ -115,7 +115,7 @@ def parse_scenario(
     return LoadedScenario(scenario, source, text, heights)
 
 
-def _toml_syntax_problem(exc: tomllib.TOMLDecodeError) -> str:
+def _toml_syntax_problem(exc: tomllib.TOMLDecodeError, text: str) -> str:
     msg = str(exc)
     m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
     if m:
@@ -123,7 +123,8 @@ def _toml_syntax_problem(exc: tomllib.TOMLDecodeError) -> str:
         return f"toml: syntax error at line {m.group(1)}, column {m.group(2)}: {reason}"
     m = re.search(r"\(at end of document\)", msg)
     if m:
-        return f"toml: syntax error at end of document: {msg[: m.start()].strip()}"
+        last = len(text.rstrip("\n").splitlines()) or 1
+        return f"toml: syntax error at line {last} (end of file): {msg[: m.start()].strip()}"
     return f"toml: syntax error: {msg}"
 
 
@@ -174,7 +175,8 @@ def _validation_problems(exc: ValidationError) -> list[str]:
             limit = next(iter(err["ctx"].values()))
             msg = f"must be {sign} {limit:g} (got {_describe(got)})"
         elif kind == "too_long":
-            msg = f"must have at most {err['ctx']['max_length']} values (got {err['ctx']['actual_length']})"
+            ctx = err["ctx"]
+            msg = f"must have at most {ctx['max_length']} values (got {ctx['actual_length']})"
         elif kind.endswith("_type") or kind.endswith("_parsing"):
             msg = f"{err['msg'].replace('Input should be', 'must be')} (got {_describe(got)})"
         else:

@@ -12,6 +12,7 @@ because a silently coerced value is a silently wrong scenario.
 
 from __future__ import annotations
 
+import itertools
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
@@ -185,7 +186,7 @@ class Current(_Section):
     """Spacing of the stored snapshots [s]."""
     grid: Annotated[int, Strict(), Field(ge=16)] = 128
     """Solver grid points per side of the periodic square."""
-    margin: NonNegativeFloat = 30.0
+    margin: NonNegativeFloat = 60.0
     """Margin of the periodic square around the domain [m]."""
     cfl: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
     layers: Annotated[list[CurrentLayer], Field(min_length=1)]
@@ -194,7 +195,7 @@ class Current(_Section):
     @model_validator(mode="after")
     def _layers_sorted(self) -> Current:
         zs = [layer.z for layer in self.layers]
-        if any(b <= a for a, b in zip(zs, zs[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(zs)):
             raise ValueError("layers must be listed with strictly increasing z")
         return self
 

@@ -1,0 +1,115 @@
+"""The command line through its real entry point (a subprocess running ``auvfleet``)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+
+def auvfleet(*args, cwd=None) -> subprocess.CompletedProcess:
+    """Run the installed console script if there is one, else ``python -m auvfleet``."""
+    exe = shutil.which("auvfleet")
+    cmd = [exe, *args] if exe else [sys.executable, "-m", "auvfleet", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_scenario_default_prints_toml():
+    res = auvfleet("scenario", "default")
+    assert res.returncode == 0
+    assert res.stdout.startswith("# auvfleet — the default scenario")
+    assert 'name = "default"' in res.stdout
+
+
+def test_validate_bad_file_exit_2_no_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\n[domain]\nx = [0.0, 1.0\n', encoding="utf-8")
+    res = auvfleet("scenario", "validate", str(bad))
+    assert res.returncode == 2
+    assert res.stderr.strip() == "toml: syntax error at line 3 (end of file): Unclosed array"
+    assert "Traceback" not in res.stderr
+    missing = auvfleet("scenario", "validate", str(tmp_path / "nowhere.toml"))
+    assert missing.returncode == 2 and missing.stderr.startswith("FILE: no such file")
+
+
+def test_unknown_command_exit_2():
+    res = auvfleet("scenario", "frobnicate")
+    assert res.returncode == 2
+    assert "Traceback" not in res.stderr
+
+
+def test_env_writes_figures_and_exports(tmp_path, small_scenario_text):
+    scen = tmp_path / "small.toml"
+    scen.write_text(small_scenario_text, encoding="utf-8")
+    out = tmp_path / "out"
+    res = auvfleet("env", str(scen), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["currents.png", "environment.json", "environment.npz", "environment.png"]
+    for png in ("currents.png", "environment.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    info = json.loads((out / "environment.json").read_text())
+    assert info["domain"] == {"x": [0.0, 100.0], "y": [0.0, 80.0], "z": [0.0, 50.0]}
+    assert info["cylinders"] == [
+        {"name": "sonar-1", "center": [60.0, 40.0], "radius": 8.0, "height": 40.0}
+    ]
+    assert info["cuboids"] == [
+        {"name": "reef-1", "corner": [75.0, 10.0], "size": [10.0, 15.0], "height": 20.0}
+    ]
+    dyn = info["dynamic_obstacles"]
+    assert [d["name"] for d in dyn] == ["fish-1"] and dyn[0]["radius"] == 3.0
+    assert dyn[0]["start"] == [50.0, 20.0, 30.0]
+    cur = info["current"]
+    assert cur["layers_z"] == [10.0, 40.0] and cur["snapshots"] == 11 and cur["dt"] == 10.0
+    assert cur["max_speed"] > 0.2 and "grid" in cur
+    assert 0 < info["global_density"] < 1 and info["seed"] == 7
+
+    with np.load(out / "environment.npz") as npz:
+        nx, ny = npz["terrain_x"].size, npz["terrain_y"].size
+        assert (nx, ny) == (51, 41) and npz["terrain_z"].shape == (ny, nx)
+        u, v = npz["current_u"], npz["current_v"]
+        shape = (
+            npz["current_t"].size,
+            npz["current_layers_z"].size,
+            npz["current_y"].size,
+            npz["current_x"].size,
+        )
+        assert u.shape == v.shape == shape and shape[:2] == (11, 2)
+        # The exported elevation carries the forced obstacle heights.
+        ix = int(np.argmin(abs(npz["terrain_x"] - 60.0)))
+        iy = int(np.argmin(abs(npz["terrain_y"] - 40.0)))
+        assert npz["terrain_z"][iy, ix] == 40.0
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_env_bad_scenario_writes_nothing(tmp_path, small_scenario_text):
+    scen = tmp_path / "bad.toml"
+    scen.write_text(small_scenario_text.replace("radius = 8.0", "radius = -8.0"), "utf-8")
+    out = tmp_path / "out"
+    res = auvfleet("env", str(scen), "--out", str(out))
+    assert res.returncode == 2
+    assert res.stderr.strip() == "cylinders[0].radius: must be > 0 (got -8.0)"
+    assert not out.exists()
+
+
+def test_bad_seed_exit_2(tmp_path):
+    res = auvfleet("env", "--seed", "-3", "--out", str(tmp_path))
+    assert res.returncode == 2 and "--seed" in res.stderr
+
+
+@pytest.mark.slow
+def test_run_default_leaves_figures_and_exports(tmp_path):
+    out = tmp_path / "run"
+    res = auvfleet("run", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    for name in ("environment.png", "currents.png", "environment.json", "environment.npz"):
+        assert (out / name).is_file()
+    assert "not available in this version" in res.stdout  # it does not pretend to plan
+    with np.load(out / "environment.npz") as npz:
+        assert npz["terrain_z"].shape == (201, 201)
+        assert npz["current_u"].shape[:2] == (81, 3)
