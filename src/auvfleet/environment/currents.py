@@ -235,6 +235,40 @@ def _velocity_range(start, stop, pts, tq, geom, zs, ts, uv, out):  # pragma: no 
         out[i, 2] = 0.0
 
 
+@numba.njit(cache=True, inline="always")
+def current_at(px, py, pz, tt, geom, zs, ts, uv):  # pragma: no cover - jit
+    """Current (u, v) [m/s] at one point and time, for use inside other numba kernels.
+
+    Same interpolation as :meth:`LayeredCurrent.velocity` (bilinear in x, y, linear in z and
+    t, clamped); the arrays come from :meth:`LayeredCurrent.kernel_arrays`.
+    """
+    ny = uv.shape[2]
+    nx = uv.shape[3]
+    fx = min(max((px - geom[0]) * geom[1], 0.0), nx - 1.0)
+    fy = min(max((py - geom[2]) * geom[3], 0.0), ny - 1.0)
+    ix = min(int(fx), nx - 2)
+    iy = min(int(fy), ny - 2)
+    tx = fx - ix
+    ty = fy - iy
+    iz0, iz1, wz = _bracket(zs, geom[4], pz)
+    it0, it1, wt = _bracket(ts, geom[5], tt)
+    u00, v00 = _bilerp(uv, it0, iz0, iy, ix, ty, tx)
+    u01, v01 = _bilerp(uv, it0, iz1, iy, ix, ty, tx)
+    u10, v10 = _bilerp(uv, it1, iz0, iy, ix, ty, tx)
+    u11, v11 = _bilerp(uv, it1, iz1, iy, ix, ty, tx)
+    u = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
+    v = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
+    return u, v
+
+
+def as_gridded(field) -> LayeredCurrent:
+    """A :class:`LayeredCurrent` for ``field``: itself, or the analytic field sampled on its
+    snapshot grid (what compiled kernels can look up)."""
+    if isinstance(field, LayeredCurrent):
+        return field
+    return LayeredCurrent(**field.snapshots())
+
+
 @numba.njit(cache=True, parallel=True)
 def _velocity_parallel(pts, tq, geom, zs, ts, uv, out):  # pragma: no cover - jit
     # Chunks of points go to the threads; each point writes only its own row with the same
@@ -533,6 +567,14 @@ class LayeredCurrent:
         else:
             _velocity_parallel(*inputs)
         return out.reshape((*lead, 3))
+
+    def kernel_arrays(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """``(geometry, layers_z, t, uv)`` for numba kernels that look the current up inline.
+
+        ``geometry`` is (x0, 1/dx, y0, 1/dy, first-guess 1/dz, first-guess 1/dt), ``uv`` is
+        (nt, nl, ny, nx, 2). Use with :func:`current_at` inside a jitted loop.
+        """
+        return self._geometry, self.layers_z, self.t, self._uv
 
     def snapshots(self) -> dict[str, NDArray[np.float64]]:
         """The stored field for export: fresh, writable copies.

@@ -254,6 +254,27 @@ class Weights(_Section):
     separation: NonNegativeFloat = 1.0
 
 
+class EnergyModel(_Section):
+    """Coefficients of the energy objective E = Σ (α‖v‖² + β‖a‖² + γ‖v − c‖)·Δt (SPEC §3)."""
+
+    alpha: NonNegativeFloat = 0.02
+    """α, on the squared ground speed [J·s/m² per unit mass-like scale]."""
+    beta: NonNegativeFloat = 1.0
+    """β, on the squared acceleration."""
+    gamma: NonNegativeFloat = 0.1
+    """γ, on the speed through the water."""
+
+
+class Penalty(_Section):
+    """The dynamic penalty of SPEC §3: μ(t) = μ0·(1 + 9·t/T) on the soft constraints
+    (communication, timeliness) and μ_V(t) = μ_V0·(1 + 9·t/T) on hard violations."""
+
+    soft: NonNegativeFloat = 1.0
+    """μ0."""
+    violation: NonNegativeFloat = 100.0
+    """μ_V0, per violating sample and per metre of penetration."""
+
+
 class Planner(_Section):
     """The global planner's problem size and budget (SPEC §2–§4, Table 1)."""
 
@@ -264,6 +285,8 @@ class Planner(_Section):
     samples: Annotated[int, Strict(), Field(ge=4)] = 200
     topology: Literal["all", "chain"] = "all"
     weights: Weights = Weights()
+    energy: EnergyModel = EnergyModel()
+    penalty: Penalty = Penalty()
 
 
 class DWA(_Section):

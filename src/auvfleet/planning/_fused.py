@@ -1,0 +1,267 @@
+"""Fused numba kernels for the objectives of :mod:`auvfleet.planning.objectives`.
+
+Why by hand: the planners evaluate ~10⁴ fleets of 3 × 200 points per run, and every point
+needs a seabed lookup, the clearance to every solid and a current lookup in (x, y, z, t),
+with time accumulating along the path. In plain numpy these are a dozen passes over
+(P, M, S) arrays plus a Python loop over segments for the time sweep; fused into one loop
+per path, parallel over paths, the same arithmetic runs about ten times faster
+(``benchmarks/bench_planning.py``). The numbers are the reference's
+(:func:`~auvfleet.planning.objectives.evaluate_reference`) to round-off — the tests hold
+them to it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from auvfleet.environment.currents import current_at
+from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
+
+
+@numba.njit(cache=True, inline="always")
+def _seabed(px, py, heights, tg):  # pragma: no cover - jit
+    # Bilinear on the terrain grid, clamped at the edges (as auvfleet.environment._grid).
+    ny, nx = heights.shape
+    fx = min(max((px - tg[0]) * tg[1], 0.0), nx - 1.0)
+    fy = min(max((py - tg[2]) * tg[3], 0.0), ny - 1.0)
+    ix = min(int(fx), nx - 2)
+    iy = min(int(fy), ny - 2)
+    tx = fx - ix
+    ty = fy - iy
+    return (heights[iy, ix] * (1.0 - tx) + heights[iy, ix + 1] * tx) * (1.0 - ty) + (
+        heights[iy + 1, ix] * (1.0 - tx) + heights[iy + 1, ix + 1] * tx
+    ) * ty
+
+
+@numba.njit(cache=True, parallel=True)
+def sample_paths_kernel(ctrl, basis, out):  # pragma: no cover - jit
+    """out (P, M, S, 3) = basis (S, C) · ctrl (P, M, C, 3), the spline of every path.
+
+    A batched numpy matmul of these small matrices costs about three times as much.
+    """
+    n_p, n_m, n_c, _ = ctrl.shape
+    n_s = basis.shape[0]
+    for pm in numba.prange(n_p * n_m):
+        p = pm // n_m
+        m = pm % n_m
+        for i in range(n_s):
+            x = 0.0
+            y = 0.0
+            z = 0.0
+            for k in range(n_c):
+                b = basis[i, k]
+                x += b * ctrl[p, m, k, 0]
+                y += b * ctrl[p, m, k, 1]
+                z += b * ctrl[p, m, k, 2]
+            out[p, m, i, 0] = x
+            out[p, m, i, 1] = y
+            out[p, m, i, 2] = z
+
+
+@numba.njit(cache=True, inline="always")
+def _phi(gap, width):  # pragma: no cover - jit
+    r = (width - gap) / width
+    if r <= 0.0:
+        return 0.0
+    if r >= 1.0:
+        return 1.0
+    return r * r
+
+
+@numba.njit(cache=True, parallel=True)
+def fleet_path_terms(
+    paths,  # (P, M, S, 3)
+    speeds,  # (M,)
+    alt_min,  # (M,)
+    alt_max,  # (M,)
+    delta_min,
+    e_alpha,
+    e_beta,
+    e_gamma,
+    bounds,  # (3, 2)
+    heights,  # (ny, nx)
+    tgeom,  # (x0, 1/dx, y0, 1/dy)
+    cyl,  # (nc, 4)
+    cub,  # (nk, 5)
+    cgeom,
+    czs,
+    cts,
+    cuv,
+    out,  # (P, M, 9): length, energy, smoothness, threat, arrival, violations, depth,
+    #                   min clearance, min altitude
+    t_node,  # (P, M, S) output: time at each sample
+):  # pragma: no cover - jit
+    n_p, n_m, n_s, _ = paths.shape
+    ncyl = cyl.shape[0]
+    ncub = cub.shape[0]
+    for pm in numba.prange(n_p * n_m):
+        p = pm // n_m
+        m = pm % n_m
+        V = speeds[m]
+        a_lo = alt_min[m]
+        a_hi = alt_max[m]
+        threat = 0.0
+        viol = 0.0
+        depth = 0.0
+        min_clear = np.inf
+        min_alt = np.inf
+        # --- points -------------------------------------------------------------------
+        for i in range(n_s):
+            px = paths[p, m, i, 0]
+            py = paths[p, m, i, 1]
+            pz = paths[p, m, i, 2]
+            alt = pz - _seabed(px, py, heights, tgeom)
+            min_alt = min(min_alt, alt)
+            if alt < 0.0:
+                viol += 1.0
+                depth -= alt
+            threat += _phi(alt, a_lo)
+            over = (alt - a_hi) / delta_min
+            if over > 0.0:
+                threat += min(over, 1.0) ** 2
+            clear = np.inf
+            for j in range(ncyl):
+                d = _cylinder_sdf(px, py, pz, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3])
+                threat += _phi(d, delta_min)
+                clear = min(clear, d)
+            for k in range(ncub):
+                d = _cuboid_sdf(px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4])
+                threat += _phi(d, delta_min)
+                clear = min(clear, d)
+            min_clear = min(min_clear, clear)
+            if clear < 0.0:
+                viol += 1.0
+                depth -= clear
+            outside = 0.0
+            for c in range(3):
+                q = paths[p, m, i, c]
+                if q < bounds[c, 0]:
+                    outside += bounds[c, 0] - q
+                elif q > bounds[c, 1]:
+                    outside += q - bounds[c, 1]
+            if outside > 0.0:
+                viol += 1.0
+                depth += outside
+        # --- segments: the forward time sweep -------------------------------------------
+        length = 0.0
+        energy = 0.0
+        smooth = 0.0
+        t = 0.0
+        t_node[p, m, 0] = 0.0
+        pvx = 0.0
+        pvy = 0.0
+        pvz = 0.0
+        pdt = 0.0
+        pex = 0.0
+        pey = 0.0
+        pez = 0.0
+        for j in range(n_s - 1):
+            dx = paths[p, m, j + 1, 0] - paths[p, m, j, 0]
+            dy = paths[p, m, j + 1, 1] - paths[p, m, j, 1]
+            dz = paths[p, m, j + 1, 2] - paths[p, m, j, 2]
+            seg = math.sqrt(dx * dx + dy * dy + dz * dz)
+            length += seg
+            inv = 1.0 / max(seg, 1e-12)
+            ex = dx * inv
+            ey = dy * inv
+            ez = dz * inv
+            mx = paths[p, m, j, 0] + 0.5 * dx
+            my = paths[p, m, j, 1] + 0.5 * dy
+            mz = paths[p, m, j, 2] + 0.5 * dz
+            cu, cv = current_at(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
+            along = cu * ex + cv * ey
+            disc = along * along - (cu * cu + cv * cv) + V * V
+            vg = along + math.sqrt(max(disc, 0.0))
+            if disc < 0.0 or vg <= 0.0:
+                viol += 1.0
+                vg = V
+            dt = seg / vg
+            vx = vg * ex
+            vy = vg * ey
+            vz = vg * ez
+            rx = vx - cu
+            ry = vy - cv
+            rel = math.sqrt(rx * rx + ry * ry + vz * vz)
+            acc2 = 0.0
+            if j > 0:
+                h = max(0.5 * (dt + pdt), 1e-12)
+                ax = (vx - pvx) / h
+                ay = (vy - pvy) / h
+                az = (vz - pvz) / h
+                acc2 = ax * ax + ay * ay + az * az
+                cosang = ex * pex + ey * pey + ez * pez
+                smooth += math.acos(min(1.0, max(-1.0, cosang)))
+            energy += (e_alpha * vg * vg + e_beta * acc2 + e_gamma * rel) * dt
+            t += dt
+            t_node[p, m, j + 1] = t
+            pvx = vx
+            pvy = vy
+            pvz = vz
+            pdt = dt
+            pex = ex
+            pey = ey
+            pez = ez
+        o = out[p, m]
+        o[0] = length
+        o[1] = energy
+        o[2] = smooth
+        o[3] = threat
+        o[4] = t
+        o[5] = viol
+        o[6] = depth
+        o[7] = min_clear
+        o[8] = min_alt
+
+
+@numba.njit(cache=True, parallel=True)
+def fleet_pair_terms(paths, t_node, n_grid, d_safe, d_com, comm, out):  # pragma: no cover
+    """Separation, communication and min separation on a common time grid per plan.
+
+    ``comm`` (M, M) is 1 for the pairs of the communication topology. Positions are
+    interpolated linearly in time; an AUV that has arrived holds its goal. ``out`` (P, 3).
+    """
+    n_p, n_m, n_s, _ = paths.shape
+    for p in numba.prange(n_p):
+        t_end = 0.0
+        for m in range(n_m):
+            t_end = max(t_end, t_node[p, m, n_s - 1])
+        cursor = np.zeros(n_m, dtype=np.int64)
+        pos = np.empty((n_m, 3))
+        sep = 0.0
+        com = 0.0
+        min_sep = np.inf
+        for k in range(n_grid):
+            tk = t_end * k / (n_grid - 1) if n_grid > 1 else 0.0
+            for m in range(n_m):
+                # Advance this AUV's cursor to the sample interval containing tk.
+                i = cursor[m]
+                while i < n_s - 2 and t_node[p, m, i + 1] < tk:
+                    i += 1
+                cursor[m] = i
+                t0 = t_node[p, m, i]
+                t1 = t_node[p, m, i + 1]
+                if tk >= t1:
+                    w = 1.0
+                elif tk <= t0 or t1 <= t0:
+                    w = 0.0
+                else:
+                    w = (tk - t0) / (t1 - t0)
+                for c in range(3):
+                    pos[m, c] = (1.0 - w) * paths[p, m, i, c] + w * paths[p, m, i + 1, c]
+            for a in range(n_m):
+                for b in range(a + 1, n_m):
+                    dx = pos[a, 0] - pos[b, 0]
+                    dy = pos[a, 1] - pos[b, 1]
+                    dz = pos[a, 2] - pos[b, 2]
+                    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    min_sep = min(min_sep, d)
+                    if d < d_safe:
+                        sep += (d_safe - d) ** 2
+                    if comm[a, b] and d > d_com:
+                        com += d - d_com
+        out[p, 0] = sep / (d_safe * d_safe)
+        out[p, 1] = com
+        out[p, 2] = min_sep

@@ -1,0 +1,253 @@
+"""The objectives and constraints of SPEC §3, for whole populations of fleet paths.
+
+Paths have shape (P, M, S, 3): P candidate plans (particles), M AUVs, S samples per path.
+This module holds the *definitions* — :class:`FleetSettings`, the per-term arrays
+:class:`FleetTerms`, the weighting into the total fitness — and :func:`evaluate_reference`,
+a plain-numpy implementation written to be read against the SPEC. The planners call the
+fused numba kernels of :mod:`auvfleet.planning._fused`, which compute the same numbers about
+ten times faster; the tests hold the two to each other.
+
+Time along a path (SPEC §2) is a forward sweep: the AUV enters segment j at t_j, the current
+is taken at the segment's midpoint at t_j + ‖Δp_j‖ / (2V) (the still-water estimate of the
+time it reaches the midpoint), and Δt_j = ‖Δp_j‖ / v_g,j with the ground speed
+v_g = (c·ê) + sqrt((c·ê)² − ‖c‖² + V²). A segment without a positive real root is infeasible
+against the current; its time falls back to ‖Δp_j‖ / V so the sweep can go on, and it is
+counted as a hard violation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from auvfleet.environment.environment import Environment
+
+
+@dataclass(frozen=True)
+class FleetSettings:
+    """Everything about the fleet and the weighting that the objectives need.
+
+    Arrays are per AUV (M,) unless stated. Lengths in m, speeds in m/s, times in s.
+    """
+
+    starts: np.ndarray  # (M, 3)
+    goals: np.ndarray  # (M, 3)
+    speeds: np.ndarray  # cruise speed V through the water
+    altitude_min: np.ndarray  # Δh_min
+    altitude_max: np.ndarray  # Δh_max
+    arrival_targets: np.ndarray  # t̂_m, NaN where none is required
+    d_safe: float = 5.0
+    delta_min: float = 3.0
+    d_com: float = 50.0
+    pairs: np.ndarray = None  # (E, 2) communication topology, i < j
+    w_length: float = 1.0
+    w_energy: float = 1.0
+    w_smoothness: float = 1.0
+    w_threat: float = 100.0
+    w_separation: float = 1.0
+    energy_alpha: float = 0.02
+    energy_beta: float = 1.0
+    energy_gamma: float = 0.1
+    mu_soft: float = 1.0
+    mu_violation: float = 100.0
+    time_samples: int = 200  # K, points of the common time grid
+
+    @property
+    def n_auvs(self) -> int:
+        return int(self.starts.shape[0])
+
+    def penalty_factor(self, progress: float) -> float:
+        """The dynamic penalty's growth 1 + 9·t/T at optimiser progress t/T in [0, 1]."""
+        return 1.0 + 9.0 * float(np.clip(progress, 0.0, 1.0))
+
+
+def topology_pairs(n_auvs: int, topology: str) -> np.ndarray:
+    """Communication pairs (E, 2): every pair (``"all"``) or neighbours (``"chain"``)."""
+    if topology == "chain":
+        return np.array([(i, i + 1) for i in range(n_auvs - 1)], dtype=np.int64).reshape(-1, 2)
+    if topology == "all":
+        pairs = [(i, j) for i in range(n_auvs) for j in range(i + 1, n_auvs)]
+        return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    raise ValueError(f"topology: unknown topology {topology!r} (use 'all' or 'chain')")
+
+
+@dataclass
+class FleetTerms:
+    """Every objective term of a population, before weighting.
+
+    Per AUV, shape (P, M): ``length`` L [m], ``energy`` E, ``smoothness`` S (total turning
+    angle [rad]), ``threat`` T (dimensionless penalty sum), ``arrival_time`` [s],
+    ``timeliness`` |t − t̂| [s], ``violations`` (count of violating samples and segments),
+    ``violation_depth`` [m] (penetration below the seabed / into solids / out of the box),
+    ``min_clearance`` [m], ``min_altitude`` [m].
+    Per plan, shape (P,): ``separation`` f2, ``communication`` g1 [m], ``min_separation``
+    [m] (inf for a single AUV).
+    """
+
+    length: np.ndarray
+    energy: np.ndarray
+    smoothness: np.ndarray
+    threat: np.ndarray
+    arrival_time: np.ndarray
+    timeliness: np.ndarray
+    violations: np.ndarray
+    violation_depth: np.ndarray
+    min_clearance: np.ndarray
+    min_altitude: np.ndarray
+    separation: np.ndarray
+    communication: np.ndarray
+    min_separation: np.ndarray
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def total_fitness(terms: FleetTerms, settings: FleetSettings, progress: float = 1.0):
+    """J of SPEC §3 per plan, shape (P,), with the dynamic penalty at ``progress``.
+
+    J = w_L·L + w_E·E + w_S·S + w_T·T + w_sep·f2 + μ(t)·(g1 + g2) + μ_V(t)·V, where the
+    per-AUV terms are summed over the fleet and V = violating samples + penetration depth
+    [m]. Reported values use ``progress = 1`` (the final, fixed penalty).
+    """
+    s = settings
+    factor = s.penalty_factor(progress)
+    per_auv = (
+        s.w_length * terms.length
+        + s.w_energy * terms.energy
+        + s.w_smoothness * terms.smoothness
+        + s.w_threat * terms.threat
+    ).sum(axis=1)
+    soft = terms.communication + terms.timeliness.sum(axis=1)
+    hard = (terms.violations + terms.violation_depth).sum(axis=1)
+    return (
+        per_auv
+        + s.w_separation * terms.separation
+        + s.mu_soft * factor * soft
+        + s.mu_violation * factor * hard
+    )
+
+
+def _phi(gap: np.ndarray, width: float) -> np.ndarray:
+    """Threat shape: 0 for gap ≥ width, rising to 1 at gap ≤ 0, ((width − gap)/width)²."""
+    return np.clip((width - gap) / width, 0.0, 1.0) ** 2
+
+
+def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) -> FleetTerms:
+    """All terms for paths (P, M, S, 3), in plain numpy (the readable reference).
+
+    The current is looked up with ``env.current`` — for a frozen analytic field that is the
+    exact field, whereas the fused kernels use it sampled on its snapshot grid.
+    """
+    paths = np.asarray(paths, dtype=np.float64)
+    n_p, n_m, n_s, _ = paths.shape
+    V = s.speeds[None, :]  # (1, M)
+
+    # --- points: terrain, solids, box --------------------------------------------------
+    altitude = env.altitude(paths)  # (P, M, S)
+    if len(env.obstacles):
+        each = env.obstacles.clearance_each(paths)  # (P, M, S, n_solids)
+        clearance = each.min(axis=-1)
+        threat_solids = _phi(each, s.delta_min).sum(axis=(-1, -2))
+    else:
+        clearance = np.full(altitude.shape, np.inf)
+        threat_solids = np.zeros((n_p, n_m))
+    lo, hi = env.bounds[:, 0], env.bounds[:, 1]
+    below_band = _phi(altitude, s.altitude_min[None, :, None])
+    above_band = np.clip((altitude - s.altitude_max[None, :, None]) / s.delta_min, 0.0, 1.0) ** 2
+    threat = threat_solids + (below_band + above_band).sum(axis=-1)
+    outside = np.maximum(lo - paths, 0.0).sum(-1) + np.maximum(paths - hi, 0.0).sum(-1)
+    violations = ((altitude < 0).sum(-1) + (clearance < 0).sum(-1) + (outside > 0).sum(-1)).astype(
+        np.float64
+    )
+    depth = (
+        np.maximum(-altitude, 0.0).sum(-1) + np.maximum(-clearance, 0.0).sum(-1) + outside.sum(-1)
+    )
+
+    # --- segments: length, turning, time in the current --------------------------------
+    seg = np.diff(paths, axis=2)  # (P, M, S-1, 3)
+    seg_len = np.linalg.norm(seg, axis=-1)
+    tangent = seg / np.maximum(seg_len, 1e-12)[..., None]
+    mid = 0.5 * (paths[:, :, 1:] + paths[:, :, :-1])
+    n_seg = n_s - 1
+    dt = np.empty((n_p, n_m, n_seg))
+    ground = np.empty((n_p, n_m, n_seg, 3))
+    rel_speed = np.empty((n_p, n_m, n_seg))
+    infeasible = np.zeros((n_p, n_m))
+    t_node = np.zeros((n_p, n_m, n_s))
+    for j in range(n_seg):  # the forward sweep: segment j starts when segment j−1 ends
+        c = env.current(mid[:, :, j], t_node[:, :, j] + seg_len[:, :, j] / (2.0 * V))
+        along = (c * tangent[:, :, j]).sum(-1)
+        disc = along**2 - (c * c).sum(-1) + V**2
+        vg = along + np.sqrt(np.maximum(disc, 0.0))
+        bad = (disc < 0) | (vg <= 0)
+        infeasible += bad
+        vg_used = np.where(bad, V, vg)
+        dt[:, :, j] = seg_len[:, :, j] / vg_used
+        ground[:, :, j] = vg_used[..., None] * tangent[:, :, j]
+        rel_speed[:, :, j] = np.linalg.norm(ground[:, :, j] - c, axis=-1)
+        t_node[:, :, j + 1] = t_node[:, :, j] + dt[:, :, j]
+    violations = violations + infeasible
+
+    # Acceleration by backward differences of the segment velocities (a_0 = 0).
+    accel = np.zeros_like(ground)
+    if n_seg > 1:
+        dt_mean = 0.5 * (dt[:, :, 1:] + dt[:, :, :-1])
+        accel[:, :, 1:] = (ground[:, :, 1:] - ground[:, :, :-1]) / np.maximum(dt_mean, 1e-12)[
+            ..., None
+        ]
+    energy = (
+        (
+            s.energy_alpha * (ground**2).sum(-1)
+            + s.energy_beta * (accel**2).sum(-1)
+            + s.energy_gamma * rel_speed
+        )
+        * dt
+    ).sum(-1)
+    cosang = np.clip((tangent[:, :, 1:] * tangent[:, :, :-1]).sum(-1), -1.0, 1.0)
+    smoothness = np.arccos(cosang).sum(-1)
+    arrival = t_node[:, :, -1]
+    timeliness = np.where(
+        np.isnan(s.arrival_targets)[None, :], 0.0, np.abs(arrival - s.arrival_targets[None, :])
+    )
+
+    # --- the fleet on a common time grid ----------------------------------------------
+    separation = np.zeros(n_p)
+    communication = np.zeros(n_p)
+    min_sep = np.full(n_p, np.inf)
+    if n_m > 1:
+        k = s.time_samples
+        for p in range(n_p):
+            grid = np.linspace(0.0, arrival[p].max(), k)
+            pos = np.stack(
+                [
+                    np.stack(
+                        [np.interp(grid, t_node[p, m], paths[p, m, :, c]) for c in range(3)], -1
+                    )
+                    for m in range(n_m)
+                ]
+            )  # (M, K, 3); np.interp holds the goal after arrival
+            for i in range(n_m):
+                for j in range(i + 1, n_m):
+                    d = np.linalg.norm(pos[i] - pos[j], axis=-1)
+                    separation[p] += (np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2
+                    min_sep[p] = min(min_sep[p], d.min())
+            for i, j in s.pairs:
+                d = np.linalg.norm(pos[i] - pos[j], axis=-1)
+                communication[p] += np.maximum(d - s.d_com, 0.0).sum()
+
+    return FleetTerms(
+        length=seg_len.sum(-1),
+        energy=energy,
+        smoothness=smoothness,
+        threat=threat,
+        arrival_time=arrival,
+        timeliness=timeliness,
+        violations=violations,
+        violation_depth=depth,
+        min_clearance=clearance.min(-1),
+        min_altitude=altitude.min(-1),
+        separation=separation,
+        communication=communication,
+        min_separation=min_sep,
+    )

@@ -1,0 +1,223 @@
+"""The fleet path-planning problem: decode a swarm of knot vectors, score every plan.
+
+A candidate plan is the flat vector of all AUVs' knots, length M·D·3, ordered
+(AUV, knot, coordinate) and bounded by the domain box. ``evaluate`` takes a whole
+population X of shape (P, M·D·3) — the layout pymoo uses, (n_pop, n_var) — and returns the
+total fitness (P,), so every optimizer sees the same problem and the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvfleet.environment.currents import as_gridded
+from auvfleet.environment.environment import Environment
+from auvfleet.planning import _fused
+from auvfleet.planning.objectives import (
+    FleetSettings,
+    FleetTerms,
+    topology_pairs,
+    total_fitness,
+)
+from auvfleet.planning.spline import control_points, spline_basis
+from auvfleet.scenario.model import Scenario
+
+
+@dataclass(frozen=True)
+class PathModel:
+    """Knots per AUV (D), samples per path (S), and the fixed spline basis (S, D + 2)."""
+
+    n_knots: int
+    n_samples: int
+
+    @property
+    def basis(self) -> np.ndarray:
+        return spline_basis(self.n_knots, self.n_samples)
+
+
+class FleetPathProblem:
+    """Global planning for all AUVs at once (SPEC §2–§3).
+
+    Parameters
+    ----------
+    env : Environment
+    settings : FleetSettings
+    n_knots : int
+        D, intermediate knots per AUV.
+    n_samples : int
+        S, samples per path.
+    names : sequence of str, optional
+        AUV names, for reports.
+    """
+
+    def __init__(
+        self,
+        env: Environment,
+        settings: FleetSettings,
+        n_knots: int = 10,
+        n_samples: int = 200,
+        names=None,
+    ):
+        self.env = env
+        self.settings = settings
+        self.model = PathModel(int(n_knots), int(n_samples))
+        self.n_auvs = settings.n_auvs
+        self.names = (
+            tuple(names) if names is not None else tuple(f"auv-{i + 1}" for i in range(self.n_auvs))
+        )
+        self.n_var = self.n_auvs * self.model.n_knots * 3
+        lo = np.tile(env.bounds[:, 0], self.n_auvs * self.model.n_knots)
+        hi = np.tile(env.bounds[:, 1], self.n_auvs * self.model.n_knots)
+        self.lower, self.upper = lo.astype(np.float64), hi.astype(np.float64)
+        # What the fused kernels read, prepared once.
+        terrain = env.terrain
+        self._terrain = (
+            terrain.heights,
+            np.array(
+                [
+                    terrain.x[0],
+                    (terrain.x.size - 1) / (terrain.x[-1] - terrain.x[0]),
+                    terrain.y[0],
+                    (terrain.y.size - 1) / (terrain.y[-1] - terrain.y[0]),
+                ]
+            ),
+        )
+        self._current = as_gridded(env.current_field).kernel_arrays()
+        self._solids = (env.obstacles._cyl, env.obstacles._cub)
+        comm = np.zeros((self.n_auvs, self.n_auvs), dtype=np.uint8)
+        for i, j in settings.pairs:
+            comm[i, j] = comm[j, i] = 1
+        self._comm = comm
+
+    # --- decoding ----------------------------------------------------------------------
+    def knots(self, X: np.ndarray) -> np.ndarray:
+        """Decision vectors (P, n_var) → knots (P, M, D, 3)."""
+        X = np.asarray(X, dtype=np.float64)
+        return X.reshape(X.shape[0], self.n_auvs, self.model.n_knots, 3)
+
+    def control_points(self, X: np.ndarray) -> np.ndarray:
+        """Decision vectors (P, n_var) → control points (P, M, D + 2, 3)."""
+        return control_points(self.knots(X), self.settings.starts, self.settings.goals)
+
+    def paths(self, X: np.ndarray) -> np.ndarray:
+        """Decision vectors (P, n_var) → sampled paths (P, M, S, 3): basis · control points.
+
+        Computed by a compiled kernel; :func:`~auvfleet.planning.spline.sample_paths` is the
+        same product in numpy (equal to round-off).
+        """
+        ctrl = np.ascontiguousarray(self.control_points(X))
+        out = np.empty((ctrl.shape[0], self.n_auvs, self.model.n_samples, 3))
+        _fused.sample_paths_kernel(ctrl, self.model.basis, out)
+        return out
+
+    # --- scoring -----------------------------------------------------------------------
+    def terms(self, X: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
+        """Every objective term of the population, and the sample times (P, M, S) [s]."""
+        return self.terms_of_paths(self.paths(X))
+
+    def terms_of_paths(self, paths: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
+        """As :meth:`terms`, for already sampled paths (P, M, S, 3)."""
+        s = self.settings
+        paths = np.ascontiguousarray(paths, dtype=np.float64)
+        n_p, n_m, n_s, _ = paths.shape
+        out = np.empty((n_p, n_m, 9))
+        t_node = np.empty((n_p, n_m, n_s))
+        _fused.fleet_path_terms(
+            paths,
+            s.speeds,
+            s.altitude_min,
+            s.altitude_max,
+            s.delta_min,
+            s.energy_alpha,
+            s.energy_beta,
+            s.energy_gamma,
+            self.env.bounds,
+            *self._terrain,
+            *self._solids,
+            *self._current,
+            out,
+            t_node,
+        )
+        pair = np.empty((n_p, 3))
+        if n_m > 1:
+            _fused.fleet_pair_terms(
+                paths, t_node, s.time_samples, s.d_safe, s.d_com, self._comm, pair
+            )
+        else:
+            pair[:] = (0.0, 0.0, np.inf)
+        arrival = out[..., 4]
+        targets = s.arrival_targets[None, :]
+        timeliness = np.where(np.isnan(targets), 0.0, np.abs(arrival - targets))
+        terms = FleetTerms(
+            length=out[..., 0],
+            energy=out[..., 1],
+            smoothness=out[..., 2],
+            threat=out[..., 3],
+            arrival_time=arrival,
+            timeliness=timeliness,
+            violations=out[..., 5],
+            violation_depth=out[..., 6],
+            min_clearance=out[..., 7],
+            min_altitude=out[..., 8],
+            separation=pair[:, 0],
+            communication=pair[:, 1],
+            min_separation=pair[:, 2],
+        )
+        return terms, t_node
+
+    def evaluate(self, X: np.ndarray, progress: float = 1.0) -> np.ndarray:
+        """Total fitness J (P,) of decision vectors X (P, n_var), minimised.
+
+        ``progress`` in [0, 1] is the optimiser's fraction of its budget; it sets the
+        dynamic penalty. Non-finite inputs give non-finite fitness (optimizers treat it as
+        worst).
+        """
+        terms, _ = self.terms(X)
+        return total_fitness(terms, self.settings, progress)
+
+
+def fleet_settings(scenario: Scenario) -> FleetSettings:
+    """The :class:`FleetSettings` of a scenario."""
+    auvs = scenario.auvs
+    p = scenario.planner
+    return FleetSettings(
+        starts=np.array([a.start for a in auvs], dtype=np.float64),
+        goals=np.array([a.goal for a in auvs], dtype=np.float64),
+        speeds=np.array([a.speed for a in auvs], dtype=np.float64),
+        altitude_min=np.array([a.altitude[0] for a in auvs], dtype=np.float64),
+        altitude_max=np.array([a.altitude[1] for a in auvs], dtype=np.float64),
+        arrival_targets=np.array(
+            [np.nan if a.arrival_time is None else a.arrival_time for a in auvs]
+        ),
+        d_safe=scenario.safety.d_safe,
+        delta_min=scenario.safety.delta_min,
+        d_com=scenario.safety.d_com,
+        pairs=topology_pairs(len(auvs), p.topology),
+        w_length=p.weights.length,
+        w_energy=p.weights.energy,
+        w_smoothness=p.weights.smoothness,
+        w_threat=p.weights.threat,
+        w_separation=p.weights.separation,
+        energy_alpha=p.energy.alpha,
+        energy_beta=p.energy.beta,
+        energy_gamma=p.energy.gamma,
+        mu_soft=p.penalty.soft,
+        mu_violation=p.penalty.violation,
+        time_samples=p.samples,
+    )
+
+
+def problem_from_scenario(
+    scenario: Scenario, env: Environment, *, particles_hint: int | None = None
+) -> FleetPathProblem:
+    """The planning problem of ``scenario`` in its environment ``env``."""
+    del particles_hint
+    return FleetPathProblem(
+        env,
+        fleet_settings(scenario),
+        n_knots=scenario.planner.knots,
+        n_samples=scenario.planner.samples,
+        names=[a.name for a in scenario.auvs],
+    )

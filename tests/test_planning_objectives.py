@@ -1,0 +1,271 @@
+"""Path model and objectives (SPEC §2–§3): hand-computed values on small paths, and the
+fused kernels against the plain-numpy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from auvfleet.environment.currents import FrozenLambOseenCurrent, Vortex, as_gridded
+from auvfleet.environment.density import DensityField
+from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
+from auvfleet.environment.environment import Environment
+from auvfleet.environment.obstacles import CylinderSolid, StaticObstacles
+from auvfleet.environment.terrain import Terrain
+from auvfleet.planning.objectives import (
+    FleetSettings,
+    evaluate_reference,
+    topology_pairs,
+    total_fitness,
+)
+from auvfleet.planning.problem import FleetPathProblem
+from auvfleet.planning.spline import control_points, sample_paths, spline_basis
+
+BOUNDS = np.array([[0.0, 200.0], [0.0, 100.0], [0.0, 60.0]])
+
+
+def make_env(background=(0.0, 0.0), cylinders=(), vortices=(), seabed=0.0) -> Environment:
+    x = np.linspace(0, 200, 101)
+    y = np.linspace(0, 100, 51)
+    terrain = Terrain(x, y, np.full((51, 101), seabed))
+    obstacles = StaticObstacles(cylinders)
+    current = FrozenLambOseenCurrent(
+        layers_z=[30.0],
+        backgrounds=[background],
+        vortices=list(vortices),
+        nu=0.5,
+        domain_x=(0.0, 200.0),
+        domain_y=(0.0, 100.0),
+        duration=1000.0,
+        snapshot_dt=50.0,
+        spacing=2.0,
+    )
+    dynamic = DynamicObstacles([], [], [], [], [], DynamicModel(), terrain.floor_height, BOUNDS)
+    density = DensityField.from_occupancy(
+        BOUNDS, 5.0, lambda p: (p[..., 2] < seabed) | (obstacles.clearance(p) < 0), 10.0
+    )
+    return Environment(BOUNDS, terrain, obstacles, dynamic, current, density, seed=0)
+
+
+def settings(n_auvs=1, speed=1.5, d_safe=5.0, d_com=50.0, **kw) -> FleetSettings:
+    starts = np.zeros((n_auvs, 3))
+    return FleetSettings(
+        starts=starts,
+        goals=starts,
+        speeds=np.full(n_auvs, speed),
+        altitude_min=np.full(n_auvs, 3.0),
+        altitude_max=np.full(n_auvs, 40.0),
+        arrival_targets=np.full(n_auvs, np.nan),
+        d_safe=d_safe,
+        d_com=d_com,
+        pairs=topology_pairs(n_auvs, "all"),
+        **kw,
+    )
+
+
+def line(p0, p1, n=101) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return (1 - s) * np.asarray(p0, float) + s * np.asarray(p1, float)
+
+
+def both(env, paths, s):
+    """Terms from the fused kernels and from the reference."""
+    problem = FleetPathProblem(env, s, n_knots=1, n_samples=paths.shape[2])
+    fused, _ = problem.terms_of_paths(paths)
+    return fused, evaluate_reference(paths, env, s)
+
+
+# --- the spline ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n_knots", [1, 3, 10])
+def test_basis_reproduces_scipy_cubic_spline(n_knots):
+    rng = np.random.default_rng(n_knots)
+    ctrl = rng.uniform(0, 100, size=(n_knots + 2, 3))
+    u = np.linspace(0, 1, 200)
+    expected = CubicSpline(np.linspace(0, 1, n_knots + 2), ctrl)(u)
+    np.testing.assert_allclose(spline_basis(n_knots, 200) @ ctrl, expected, atol=1e-10)
+    d_expected = CubicSpline(np.linspace(0, 1, n_knots + 2), ctrl)(u, 1)
+    np.testing.assert_allclose(
+        spline_basis(n_knots, 200, derivative=1) @ ctrl, d_expected, atol=1e-8
+    )
+
+
+def test_swarm_paths_are_one_product_and_pass_through_knots():
+    rng = np.random.default_rng(0)
+    starts, goals = rng.uniform(0, 50, (3, 3)), rng.uniform(50, 100, (3, 3))
+    knots = rng.uniform(0, 100, size=(7, 3, 4, 3))  # (P, M, D, 3)
+    ctrl = control_points(knots, starts, goals)
+    assert ctrl.shape == (7, 3, 6, 3)
+    # With S = 5·(D+1)+1 samples, every 5th sample is a control point.
+    paths = sample_paths(ctrl, spline_basis(4, 26))
+    np.testing.assert_allclose(paths[:, :, ::5], ctrl, atol=1e-10)
+    for p in (0, 6):
+        for m in range(3):
+            spline = CubicSpline(np.linspace(0, 1, 6), ctrl[p, m])
+            np.testing.assert_allclose(paths[p, m], spline(np.linspace(0, 1, 26)), atol=1e-10)
+
+
+def test_problem_decoding_matches_numpy_product():
+    env = make_env()
+    s = settings(n_auvs=2)
+    problem = FleetPathProblem(env, s, n_knots=4, n_samples=50)
+    X = np.random.default_rng(1).uniform(problem.lower, problem.upper, (5, problem.n_var))
+    np.testing.assert_allclose(
+        problem.paths(X),
+        sample_paths(problem.control_points(X), spline_basis(4, 50)),
+        atol=1e-10,
+    )
+    assert problem.n_var == 2 * 4 * 3
+
+
+# --- hand-computed terms ---------------------------------------------------------------------
+
+
+def test_straight_path_in_following_current():
+    c, V = 0.5, 1.5
+    env = make_env(background=(c, 0.0))
+    paths = line([10, 50, 30], [110, 50, 30])[None, None]
+    s = settings(speed=V, energy_alpha=0.02, energy_beta=1.0, energy_gamma=0.1)
+    for terms in both(env, paths, s):
+        T = 100.0 / (V + c)
+        assert terms.length[0, 0] == pytest.approx(100.0)
+        assert terms.arrival_time[0, 0] == pytest.approx(T)
+        assert terms.smoothness[0, 0] == pytest.approx(0.0, abs=1e-6)
+        # Ground speed V + c, no acceleration, speed through the water V.
+        assert terms.energy[0, 0] == pytest.approx((0.02 * (V + c) ** 2 + 0.1 * V) * T)
+        assert terms.violations[0, 0] == 0 and terms.threat[0, 0] == 0.0
+
+
+def test_cross_current_ground_speed():
+    c, V = 0.9, 1.5
+    env = make_env(background=(0.0, c))
+    paths = line([10, 50, 30], [110, 50, 30])[None, None]
+    for terms in both(env, paths, settings(speed=V)):
+        assert terms.arrival_time[0, 0] == pytest.approx(100.0 / np.sqrt(V**2 - c**2))
+
+
+def test_head_current_stronger_than_the_auv_is_infeasible():
+    env = make_env(background=(-2.0, 0.0))
+    paths = line([10, 50, 30], [110, 50, 30], n=51)[None, None]
+    for terms in both(env, paths, settings(speed=1.5)):
+        assert terms.violations[0, 0] == 50  # every segment
+
+
+def test_turning_angle_of_a_corner():
+    env = make_env()
+    path = np.concatenate(
+        [line([10, 10, 30], [60, 10, 30], 51), line([60, 10, 30], [60, 60, 30], 51)[1:]]
+    )
+    for terms in both(env, path[None, None], settings()):
+        assert terms.smoothness[0, 0] == pytest.approx(np.pi / 2)
+        assert terms.length[0, 0] == pytest.approx(100.0)
+
+
+def test_threat_and_violations_near_and_inside_a_cylinder():
+    cyl = CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)
+    env = make_env(cylinders=[cyl])
+    # Passing 1.5 m from the side: φ = ((3 − 1.5) / 3)² at the closest sample only.
+    grazing = line([100 - 20, 38.5, 30], [100 + 20, 38.5, 30], 41)  # closest at x = 100
+    through = line([80, 50, 30], [120, 50, 30], 41)  # 19 samples strictly inside
+    paths = np.stack([grazing, through])[:, None]
+    for terms in both(env, paths, settings()):
+        assert terms.min_clearance[0, 0] == pytest.approx(1.5)
+        dists = np.hypot(grazing[:, 0] - 100, grazing[:, 1] - 50) - 10
+        assert terms.threat[0, 0] == pytest.approx((np.clip((3 - dists) / 3, 0, 1) ** 2).sum())
+        assert terms.violations[0, 0] == 0
+        assert terms.violations[1, 0] == 19
+        inside = 10 - np.abs(through[:, 0] - 100)
+        assert terms.violation_depth[1, 0] == pytest.approx(inside[inside > 0].sum())
+        assert terms.min_clearance[1, 0] == pytest.approx(-10.0)
+
+
+def test_altitude_band_and_seabed():
+    env = make_env(seabed=10.0)
+    low = line([10, 50, 11.5], [60, 50, 11.5], 11)  # altitude 1.5 < Δh_min = 3
+    high = line([10, 50, 52.0], [60, 50, 52.0], 11)  # altitude 42, 2 m above the band
+    buried = line([10, 50, 9.0], [60, 50, 9.0], 11)  # 1 m below the seabed
+    paths = np.stack([low, high, buried])[:, None]
+    for terms in both(env, paths, settings()):
+        assert terms.threat[0, 0] == pytest.approx(11 * (1.5 / 3) ** 2)
+        assert terms.threat[1, 0] == pytest.approx(11 * (2.0 / 3) ** 2)
+        assert terms.violations[2, 0] == 11 and terms.violation_depth[2, 0] == pytest.approx(11)
+        assert terms.min_altitude[2, 0] == pytest.approx(-1.0)
+
+
+def test_outside_the_box_is_a_violation():
+    env = make_env()
+    paths = line([10, 50, 30], [10, 50, 70], 41)[None, None]  # climbs through the surface
+    for terms in both(env, paths, settings()):
+        above = np.linspace(30, 70, 41) - 60
+        assert terms.violations[0, 0] == (above > 0).sum()
+        assert terms.violation_depth[0, 0] == pytest.approx(above[above > 0].sum())
+
+
+def test_separation_and_communication_at_equal_times():
+    env = make_env()
+    a = line([10, 50, 30], [110, 50, 30])
+    b = line([10, 53, 30], [110, 53, 30])  # 3 m beside a, same speed: 3 m apart throughout
+    paths = np.stack([a, b])[None]
+    s = settings(n_auvs=2, d_safe=5.0, d_com=2.0, time_samples=50)
+    for terms in both(env, paths, s):
+        assert terms.min_separation[0] == pytest.approx(3.0)
+        assert terms.separation[0] == pytest.approx(50 * (2.0 / 5.0) ** 2)
+        assert terms.communication[0] == pytest.approx(50 * 1.0)
+
+
+def test_separation_compares_equal_times_not_equal_indices():
+    env = make_env()
+    # Two AUVs pass the same point (60, 50) but 20 s apart: never close in time.
+    a = line([10, 50, 30], [110, 50, 30])
+    b = line([60, 0, 30], [60, 100, 30])
+    slow = settings(n_auvs=2, time_samples=400)
+    s = FleetSettings(**{**slow.__dict__, "speeds": np.array([1.0, 1.0])})
+    # b reaches the crossing at t = 50 s; a at t = 50 s too — so they meet: check it.
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.min_separation[0] < 1.0
+    # Shift b's start so it reaches the crossing 20 s later: 20 m apart at least ~14 m.
+    b_late = line([60, -20, 30], [60, 100, 30])
+    for terms in both(env, np.stack([a, b_late])[None], s):
+        assert terms.min_separation[0] == pytest.approx(20 / np.sqrt(2), rel=0.02)
+
+
+def test_total_fitness_weighting_and_dynamic_penalty():
+    env = make_env(cylinders=[CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)])
+    paths = line([80, 50, 30], [120, 50, 30], 41)[None, None]
+    s = settings(mu_violation=100.0)
+    terms, _ = both(env, paths, s)
+    base = terms.length + terms.energy + terms.smoothness + 100 * terms.threat
+    hard = terms.violations + terms.violation_depth
+    early = total_fitness(terms, s, progress=0.0)
+    late = total_fitness(terms, s, progress=1.0)
+    assert early[0] == pytest.approx(base[0, 0] + 100 * hard[0, 0])
+    assert late[0] == pytest.approx(base[0, 0] + 1000 * hard[0, 0])
+
+
+def test_fused_matches_reference_on_random_swarms():
+    env = make_env(
+        background=(0.2, 0.1),
+        cylinders=[CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)],
+        vortices=[Vortex((60.0, 40.0), 40.0, 15.0)],
+        seabed=5.0,
+    )
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=3).__dict__,
+            "starts": np.array([[5, 5, 30], [5, 20, 30], [5, 35, 30.0]]),
+            "goals": np.array([[195, 95, 30], [195, 80, 30], [195, 65, 30.0]]),
+        }
+    )
+    # The kernels read the current on its snapshot grid; give the reference the same field.
+    env.current_field = as_gridded(env.current_field)
+    problem = FleetPathProblem(env, s, n_knots=5, n_samples=80)
+    X = np.random.default_rng(3).uniform(problem.lower, problem.upper, (20, problem.n_var))
+    paths = problem.paths(X)
+    fused, _ = problem.terms_of_paths(paths)
+    ref = evaluate_reference(paths, env, s)
+    assert ref.violations.sum() > 0 and ref.separation.sum() > 0  # the swarm tests every term
+    for name, value in fused.as_dict().items():
+        np.testing.assert_allclose(value, getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
