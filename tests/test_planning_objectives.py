@@ -212,6 +212,9 @@ def test_separation_and_communication_at_equal_times():
     for terms in both(env, paths, s):
         assert terms.min_separation[0] == pytest.approx(3.0)
         assert terms.separation[0] == pytest.approx(50 * (2.0 / 5.0) ** 2)
+        # Closer than d_safe is also a hard violation: 50 grid points, 2 m short each.
+        assert terms.separation_violations[0] == 50
+        assert terms.separation_shortfall[0] == pytest.approx(100.0)
         assert terms.communication[0] == pytest.approx(50 * 1.0)
 
 
@@ -269,3 +272,24 @@ def test_fused_matches_reference_on_random_swarms():
     for name, value in fused.as_dict().items():
         np.testing.assert_allclose(value, getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name)
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
+
+
+def test_knots_decode_in_order_of_progress():
+    env = make_env()
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=2).__dict__,
+            "starts": np.array([[5, 5, 30], [5, 90, 30.0]]),
+            "goals": np.array([[195, 95, 30], [195, 10, 30.0]]),
+        }
+    )
+    X = np.random.default_rng(4).uniform(0, 60, (6, 2 * 5 * 3))
+    progress = FleetPathProblem(env, s, n_knots=5, n_samples=30)
+    index = FleetPathProblem(env, s, n_knots=5, n_samples=30, knot_order="index")
+    k = progress.knots(X)
+    direction = s.goals - s.starts
+    proj = np.einsum("pmdk,mk->pmd", k, direction)
+    assert np.all(np.diff(proj, axis=-1) >= 0)
+    # The same knots, only reordered; "index" keeps the stored order.
+    np.testing.assert_array_equal(index.knots(X), X.reshape(6, 2, 5, 3))
+    np.testing.assert_array_equal(np.sort(k, axis=2), np.sort(index.knots(X), axis=2))

@@ -52,6 +52,37 @@ def _parser() -> argparse.ArgumentParser:
     _add_scenario_argument(env)
     _add_common_run_options(env)
 
+    plan = sub.add_parser("plan", help="plan all AUVs' global paths with one optimizer")
+    _add_scenario_argument(plan)
+    plan.add_argument(
+        "--algorithm",
+        default=None,
+        metavar="NAME",
+        help="a registered optimizer (default: the scenario's planner.algorithm)",
+    )
+    plan.add_argument("--seed", type=_seed, default=0, help="seed of the optimizer (default 0)")
+    plan.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    plan.add_argument(
+        "--particles",
+        type=_positive_int,
+        default=None,
+        help="population size (default: the scenario's planner.particles)",
+    )
+    plan.add_argument(
+        "--iterations",
+        type=_positive_int,
+        default=None,
+        help="iterations (default: the scenario's planner.iterations)",
+    )
+    plan.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an optimizer parameter, e.g. --param w=0.6 (repeatable)",
+    )
+    plan.add_argument("--no-figures", action="store_true", help="write the data files only")
+
     run = sub.add_parser("run", help="the main job: build the environment of a scenario")
     _add_scenario_argument(run)
     _add_common_run_options(run)
@@ -82,6 +113,31 @@ def _seed(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be a non-negative integer (got {value})")
     return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer (got {text!r})") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer (got {value})")
+    return value
+
+
+def _parse_params(algorithm: str, items: list[str]) -> dict:
+    from auvfleet.planning.optimizers import parse_param
+
+    params = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--param: expected KEY=VALUE, got {item!r}")
+        try:
+            params[key.strip()] = parse_param(algorithm, key.strip(), value.strip())
+        except ValueError as exc:
+            raise UsageError(f"--param {key.strip()}: {exc}") from None
+    return params
 
 
 def _out_dir(path: str) -> Path:
@@ -233,6 +289,99 @@ def _cmd_env(args) -> int:
     return EXIT_OK
 
 
+def _cmd_plan(args) -> int:
+    from auvfleet.environment.build import build_environment
+    from auvfleet.io.plan_export import write_paths_csv, write_plan_json
+    from auvfleet.planning.optimizers import available
+    from auvfleet.planning.plan import plan_fleet
+
+    loaded = load_scenario(args.scenario)
+    scenario = loaded.scenario
+    algorithm = args.algorithm or scenario.planner.algorithm
+    if algorithm not in available():
+        raise UsageError(
+            f"--algorithm: unknown algorithm {algorithm!r} (available: {', '.join(available())})"
+        )
+    params = _parse_params(algorithm, args.param)
+    for key in ("particles", "iterations"):
+        if getattr(args, key) is not None:
+            params[key] = getattr(args, key)
+    out = _out_dir(args.out)
+    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
+    try:
+        result = plan_fleet(
+            scenario,
+            env,
+            algorithm=algorithm,
+            seed=args.seed,
+            params=params,
+            callback=_progress_printer(params.get("iterations", scenario.planner.iterations)),
+        )
+    except ValueError as exc:  # a parameter the optimizer rejects
+        raise UsageError(str(exc)) from None
+    written = [out / "plan.json", out / "paths.csv"]
+    write_plan_json(written[0], result)
+    write_paths_csv(written[1], result)
+    if not args.no_figures:
+        from auvfleet.viz.plan_figures import plot_convergence, plot_plan_3d, plot_plan_top
+
+        plot_plan_top(env, scenario, result, out / "plan_top.png")
+        plot_plan_3d(env, scenario, result, out / "plan_3d.png")
+        plot_convergence(result, out / "convergence.png")
+        written += [out / "plan_top.png", out / "plan_3d.png", out / "convergence.png"]
+    _print_plan_summary(result, written)
+    if not result.feasible:
+        print(f"infeasible plan: {len(result.violations)} violations", file=sys.stderr)
+        print(result.validation.summary(), file=sys.stderr)
+        return EXIT_NOT_SUCCESS
+    return EXIT_OK
+
+
+def _progress_printer(iterations: int):
+    """A one-line progress display on stderr, only when stderr is a terminal."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(iteration: int, best: float) -> None:
+        end = "\n" if iteration >= iterations else ""
+        print(
+            f"\r  iteration {iteration:4d}/{iterations}  best {best:.6g}",
+            end=end,
+            file=sys.stderr,
+            flush=True,
+        )
+
+    return show
+
+
+def _print_plan_summary(result, written: list[Path]) -> None:
+    m = result.metrics
+    opt = result.optimization
+    verdict = "FEASIBLE" if result.feasible else "INFEASIBLE"
+    print(
+        f"plan           {result.scenario} with {result.algorithm}, seed {result.seed}: {verdict}"
+    )
+    print(
+        f"budget         {opt.nfev} evaluations, {opt.nit} iterations "
+        f"(stopped at {opt.stop_iteration}), {opt.elapsed_s:.2f} s"
+    )
+    print(
+        f"fitness        J {m['total_fitness']:.2f} = length {m['path_length']:.1f} m, "
+        f"energy {m['energy']:.1f}, smoothness {m['smoothness']:.2f} rad, "
+        f"threat {m['threat_penalty']:.3f}"
+    )
+    print(
+        f"margins        clearance {m['min_clearance']:.2f} m, altitude "
+        f"{m['min_altitude']:.2f} m, separation {m['min_separation']:.2f} m"
+    )
+    arrivals = ", ".join(
+        f"{p.auv} {t:.1f} s" for p, t in zip(result.paths, m["arrival_times"], strict=True)
+    )
+    print(f"arrivals       {arrivals}")
+    for path in written:
+        print(f"wrote          {path}")
+
+
 def _cmd_run(args) -> int:
     summary, written, build_s = _write_environment(args)
     _print_environment_summary(summary, written, build_s)
@@ -244,7 +393,7 @@ def _cmd_run(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
-    handlers = {"scenario": _cmd_scenario, "env": _cmd_env, "run": _cmd_run}
+    handlers = {"scenario": _cmd_scenario, "env": _cmd_env, "plan": _cmd_plan, "run": _cmd_run}
     try:
         return handlers[args.command](args)
     except ScenarioError as exc:

@@ -78,6 +78,7 @@ def fleet_path_terms(
     alt_min,  # (M,)
     alt_max,  # (M,)
     delta_min,
+    margins,  # (3,): altitude, clearance, separation margins of the hard constraints [m]
     e_alpha,
     e_beta,
     e_gamma,
@@ -115,9 +116,9 @@ def fleet_path_terms(
             pz = paths[p, m, i, 2]
             alt = pz - _seabed(px, py, heights, tgeom)
             min_alt = min(min_alt, alt)
-            if alt < 0.0:
+            if alt < margins[0]:
                 viol += 1.0
-                depth -= alt
+                depth += margins[0] - alt
             threat += _phi(alt, a_lo)
             over = (alt - a_hi) / delta_min
             if over > 0.0:
@@ -132,9 +133,9 @@ def fleet_path_terms(
                 threat += _phi(d, delta_min)
                 clear = min(clear, d)
             min_clear = min(min_clear, clear)
-            if clear < 0.0:
+            if clear < margins[1]:
                 viol += 1.0
-                depth -= clear
+                depth += margins[1] - clear
             outside = 0.0
             for c in range(3):
                 q = paths[p, m, i, c]
@@ -217,11 +218,16 @@ def fleet_path_terms(
 
 
 @numba.njit(cache=True, parallel=True)
-def fleet_pair_terms(paths, t_node, n_grid, d_safe, d_com, comm, out):  # pragma: no cover
+def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  # pragma: no cover
     """Separation, communication and min separation on a common time grid per plan.
 
+    Separation terms use, at each grid time, the closest approach of the pair since the
+    previous grid time (linear motion in between); communication uses the grid distance.
+
     ``comm`` (M, M) is 1 for the pairs of the communication topology. Positions are
-    interpolated linearly in time; an AUV that has arrived holds its goal. ``out`` (P, 3).
+    interpolated linearly in time; an AUV that has arrived holds its goal. ``out`` (P, 5):
+    separation f2, communication g1, min separation, grid points closer than d_safe
+    + ``margin`` (counted per pair), and their summed shortfall d_safe + margin − d [m].
     """
     n_p, n_m, n_s, _ = paths.shape
     for p in numba.prange(n_p):
@@ -230,9 +236,12 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, d_com, comm, out):  # pragma
             t_end = max(t_end, t_node[p, m, n_s - 1])
         cursor = np.zeros(n_m, dtype=np.int64)
         pos = np.empty((n_m, 3))
+        prev = np.empty((n_m, 3))
         sep = 0.0
         com = 0.0
         min_sep = np.inf
+        close = 0.0
+        shortfall = 0.0
         for k in range(n_grid):
             tk = t_end * k / (n_grid - 1) if n_grid > 1 else 0.0
             for m in range(n_m):
@@ -256,12 +265,36 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, d_com, comm, out):  # pragma
                     dx = pos[a, 0] - pos[b, 0]
                     dy = pos[a, 1] - pos[b, 1]
                     dz = pos[a, 2] - pos[b, 2]
-                    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    d_grid = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    d = d_grid
+                    if k > 0:
+                        # The closest approach since the previous grid time, with both
+                        # AUVs moving linearly in between: no pass goes unseen.
+                        ex = dx - (prev[a, 0] - prev[b, 0])
+                        ey = dy - (prev[a, 1] - prev[b, 1])
+                        ez = dz - (prev[a, 2] - prev[b, 2])
+                        ee = ex * ex + ey * ey + ez * ez
+                        if ee > 0.0:
+                            # r(s) = r_k − (1 − s)·e, s ∈ [0, 1]; minimise |r(s)|².
+                            s = 1.0 - (dx * ex + dy * ey + dz * ez) / ee
+                            s = min(1.0, max(0.0, s))
+                            qx = dx - (1.0 - s) * ex
+                            qy = dy - (1.0 - s) * ey
+                            qz = dz - (1.0 - s) * ez
+                            d = min(d, math.sqrt(qx * qx + qy * qy + qz * qz))
                     min_sep = min(min_sep, d)
                     if d < d_safe:
                         sep += (d_safe - d) ** 2
-                    if comm[a, b] and d > d_com:
-                        com += d - d_com
+                    if d < d_safe + margin:
+                        close += 1.0
+                        shortfall += d_safe + margin - d
+                    if comm[a, b] and d_grid > d_com:
+                        com += d_grid - d_com
+            for m in range(n_m):
+                for c in range(3):
+                    prev[m, c] = pos[m, c]
         out[p, 0] = sep / (d_safe * d_safe)
         out[p, 1] = com
         out[p, 2] = min_sep
+        out[p, 3] = close
+        out[p, 4] = shortfall

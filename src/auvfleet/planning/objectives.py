@@ -52,6 +52,14 @@ class FleetSettings:
     mu_soft: float = 1.0
     mu_violation: float = 100.0
     time_samples: int = 200  # K, points of the common time grid
+    # Margins of the hard constraints as the planner counts them [m]: a sample closer than
+    # this to the seabed / a solid, or two AUVs closer than d_safe + margin on the time
+    # grid, is a violation. The validator checks the exact constraints densely; these
+    # margins cover what falls between the planner's S samples (seabed roughness on a 1 m
+    # grid, a brief close approach between grid times), so that the two agree.
+    altitude_margin: float = 0.0
+    clearance_margin: float = 0.0
+    separation_margin: float = 0.0
 
     @property
     def n_auvs(self) -> int:
@@ -82,7 +90,10 @@ class FleetTerms:
     ``violation_depth`` [m] (penetration below the seabed / into solids / out of the box),
     ``min_clearance`` [m], ``min_altitude`` [m].
     Per plan, shape (P,): ``separation`` f2, ``communication`` g1 [m], ``min_separation``
-    [m] (inf for a single AUV).
+    [m] (inf for a single AUV), ``separation_violations`` (common-grid points, per pair, at
+    which two AUVs are closer than d_safe) and ``separation_shortfall`` (Σ d_safe − d [m]
+    over them). Being closer than d_safe is a hard violation, as the validator judges it:
+    f2 alone is a soft term of weight 1 that the threat weighting would drown.
     """
 
     length: np.ndarray
@@ -98,6 +109,8 @@ class FleetTerms:
     separation: np.ndarray
     communication: np.ndarray
     min_separation: np.ndarray
+    separation_violations: np.ndarray
+    separation_shortfall: np.ndarray
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -108,24 +121,44 @@ def total_fitness(terms: FleetTerms, settings: FleetSettings, progress: float = 
 
     J = w_L·L + w_E·E + w_S·S + w_T·T + w_sep·f2 + μ(t)·(g1 + g2) + μ_V(t)·V, where the
     per-AUV terms are summed over the fleet and V = violating samples + penetration depth
-    [m]. Reported values use ``progress = 1`` (the final, fixed penalty).
+    [m] + time-grid points closer than d_safe + their shortfall [m]. Reported values use
+    ``progress = 1`` (the final, fixed penalty).
     """
+    base, penalty = penalty_parts(terms, settings)
+    return base + settings.penalty_factor(progress) * penalty
+
+
+def penalty_parts(terms: FleetTerms, settings: FleetSettings) -> tuple[np.ndarray, np.ndarray]:
+    """J split as ``base + factor(t) · penalty`` (both (P,)); see :func:`total_fitness`."""
     s = settings
-    factor = s.penalty_factor(progress)
-    per_auv = (
+    base = (
         s.w_length * terms.length
         + s.w_energy * terms.energy
         + s.w_smoothness * terms.smoothness
         + s.w_threat * terms.threat
-    ).sum(axis=1)
-    soft = terms.communication + terms.timeliness.sum(axis=1)
-    hard = (terms.violations + terms.violation_depth).sum(axis=1)
-    return (
-        per_auv
-        + s.w_separation * terms.separation
-        + s.mu_soft * factor * soft
-        + s.mu_violation * factor * hard
+    ).sum(axis=1) + s.w_separation * terms.separation
+    penalty = s.mu_soft * (terms.communication + terms.timeliness.sum(axis=1)) + (
+        s.mu_violation
+        * (
+            (terms.violations + terms.violation_depth).sum(axis=1)
+            + terms.separation_violations
+            + terms.separation_shortfall
+        )
     )
+    return base, penalty
+
+
+def closest_approach(rel: np.ndarray) -> np.ndarray:
+    """Per grid time k, the least |r| over [t_(k−1), t_k] for relative positions rel (K, 3)
+    moving linearly between grid times (at k = 0, |r_0|)."""
+    d = np.linalg.norm(rel, axis=-1)
+    e = rel[1:] - rel[:-1]
+    ee = (e * e).sum(-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.clip(1.0 - (rel[1:] * e).sum(-1) / ee, 0.0, 1.0)
+    q = rel[1:] - (1.0 - s)[:, None] * e
+    between = np.where(ee > 0, np.linalg.norm(q, axis=-1), d[1:])
+    return np.concatenate([d[:1], np.minimum(d[1:], between)])
 
 
 def _phi(gap: np.ndarray, width: float) -> np.ndarray:
@@ -157,11 +190,13 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     above_band = np.clip((altitude - s.altitude_max[None, :, None]) / s.delta_min, 0.0, 1.0) ** 2
     threat = threat_solids + (below_band + above_band).sum(axis=-1)
     outside = np.maximum(lo - paths, 0.0).sum(-1) + np.maximum(paths - hi, 0.0).sum(-1)
-    violations = ((altitude < 0).sum(-1) + (clearance < 0).sum(-1) + (outside > 0).sum(-1)).astype(
-        np.float64
-    )
+    h_low = altitude < s.altitude_margin
+    near = clearance < s.clearance_margin
+    violations = (h_low.sum(-1) + near.sum(-1) + (outside > 0).sum(-1)).astype(np.float64)
     depth = (
-        np.maximum(-altitude, 0.0).sum(-1) + np.maximum(-clearance, 0.0).sum(-1) + outside.sum(-1)
+        np.maximum(s.altitude_margin - altitude, 0.0).sum(-1)
+        + np.maximum(s.clearance_margin - clearance, 0.0).sum(-1)
+        + outside.sum(-1)
     )
 
     # --- segments: length, turning, time in the current --------------------------------
@@ -215,6 +250,8 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     separation = np.zeros(n_p)
     communication = np.zeros(n_p)
     min_sep = np.full(n_p, np.inf)
+    close = np.zeros(n_p)
+    shortfall = np.zeros(n_p)
     if n_m > 1:
         k = s.time_samples
         for p in range(n_p):
@@ -229,12 +266,15 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
             )  # (M, K, 3); np.interp holds the goal after arrival
             for i in range(n_m):
                 for j in range(i + 1, n_m):
-                    d = np.linalg.norm(pos[i] - pos[j], axis=-1)
+                    d = closest_approach(pos[i] - pos[j])
                     separation[p] += (np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2
                     min_sep[p] = min(min_sep[p], d.min())
+                    hard = s.d_safe + s.separation_margin
+                    close[p] += (d < hard).sum()
+                    shortfall[p] += np.maximum(hard - d, 0.0).sum()
             for i, j in s.pairs:
-                d = np.linalg.norm(pos[i] - pos[j], axis=-1)
-                communication[p] += np.maximum(d - s.d_com, 0.0).sum()
+                d_grid = np.linalg.norm(pos[i] - pos[j], axis=-1)
+                communication[p] += np.maximum(d_grid - s.d_com, 0.0).sum()
 
     return FleetTerms(
         length=seg_len.sum(-1),
@@ -250,4 +290,6 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
         separation=separation,
         communication=communication,
         min_separation=min_sep,
+        separation_violations=close,
+        separation_shortfall=shortfall,
     )

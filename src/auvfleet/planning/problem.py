@@ -18,6 +18,7 @@ from auvfleet.planning import _fused
 from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
+    penalty_parts,
     topology_pairs,
     total_fitness,
 )
@@ -59,10 +60,18 @@ class FleetPathProblem:
         n_knots: int = 10,
         n_samples: int = 200,
         names=None,
+        knot_order: str = "progress",
     ):
         self.env = env
         self.settings = settings
         self.model = PathModel(int(n_knots), int(n_samples))
+        if knot_order not in ("progress", "index"):
+            raise ValueError(f"knot_order: unknown order {knot_order!r}")
+        self.knot_order = knot_order
+        direction = settings.goals - settings.starts
+        self._direction = direction / np.maximum(
+            np.linalg.norm(direction, axis=1, keepdims=True), 1e-12
+        )
         self.n_auvs = settings.n_auvs
         self.names = (
             tuple(names) if names is not None else tuple(f"auv-{i + 1}" for i in range(self.n_auvs))
@@ -93,9 +102,20 @@ class FleetPathProblem:
 
     # --- decoding ----------------------------------------------------------------------
     def knots(self, X: np.ndarray) -> np.ndarray:
-        """Decision vectors (P, n_var) → knots (P, M, D, 3)."""
+        """Decision vectors (P, n_var) → knots (P, M, D, 3), in the order the path visits them.
+
+        With ``knot_order="progress"`` (default) each AUV's knots are taken in order of their
+        projection on its start → goal direction, so any decision vector decodes to a path
+        that makes progress knot by knot instead of looping back; with ``"index"`` they are
+        taken as stored.
+        """
         X = np.asarray(X, dtype=np.float64)
-        return X.reshape(X.shape[0], self.n_auvs, self.model.n_knots, 3)
+        knots = X.reshape(X.shape[0], self.n_auvs, self.model.n_knots, 3)
+        if self.knot_order == "index":
+            return knots
+        progress = np.einsum("pmdk,mk->pmd", knots, self._direction)
+        order = np.argsort(progress, axis=-1, kind="stable")
+        return np.take_along_axis(knots, order[..., None], axis=2)
 
     def control_points(self, X: np.ndarray) -> np.ndarray:
         """Decision vectors (P, n_var) → control points (P, M, D + 2, 3)."""
@@ -130,6 +150,7 @@ class FleetPathProblem:
             s.altitude_min,
             s.altitude_max,
             s.delta_min,
+            np.array([s.altitude_margin, s.clearance_margin, s.separation_margin]),
             s.energy_alpha,
             s.energy_beta,
             s.energy_gamma,
@@ -140,13 +161,20 @@ class FleetPathProblem:
             out,
             t_node,
         )
-        pair = np.empty((n_p, 3))
+        pair = np.empty((n_p, 5))
         if n_m > 1:
             _fused.fleet_pair_terms(
-                paths, t_node, s.time_samples, s.d_safe, s.d_com, self._comm, pair
+                paths,
+                t_node,
+                s.time_samples,
+                s.d_safe,
+                s.separation_margin,
+                s.d_com,
+                self._comm,
+                pair,
             )
         else:
-            pair[:] = (0.0, 0.0, np.inf)
+            pair[:] = (0.0, 0.0, np.inf, 0.0, 0.0)
         arrival = out[..., 4]
         targets = s.arrival_targets[None, :]
         timeliness = np.where(np.isnan(targets), 0.0, np.abs(arrival - targets))
@@ -164,8 +192,24 @@ class FleetPathProblem:
             separation=pair[:, 0],
             communication=pair[:, 1],
             min_separation=pair[:, 2],
+            separation_violations=pair[:, 3],
+            separation_shortfall=pair[:, 4],
         )
         return terms, t_node
+
+    def evaluate_parts(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fitness in two parts (P,) each: ``evaluate(X, t) == base + penalty_factor(t) · pen``.
+
+        ``base`` holds the weighted objectives, ``pen`` the penalised constraints at their
+        initial weights; optimizers use the split to re-score remembered candidates as the
+        dynamic penalty grows.
+        """
+        terms, _ = self.terms(X)
+        return penalty_parts(terms, self.settings)
+
+    def penalty_factor(self, progress: float) -> float:
+        """Growth of the dynamic penalty at optimiser progress ``progress`` in [0, 1]."""
+        return self.settings.penalty_factor(progress)
 
     def evaluate(self, X: np.ndarray, progress: float = 1.0) -> np.ndarray:
         """Total fitness J (P,) of decision vectors X (P, n_var), minimised.
@@ -206,18 +250,19 @@ def fleet_settings(scenario: Scenario) -> FleetSettings:
         mu_soft=p.penalty.soft,
         mu_violation=p.penalty.violation,
         time_samples=p.samples,
+        altitude_margin=p.altitude_margin,
+        clearance_margin=p.clearance_margin,
+        separation_margin=p.separation_margin,
     )
 
 
-def problem_from_scenario(
-    scenario: Scenario, env: Environment, *, particles_hint: int | None = None
-) -> FleetPathProblem:
+def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProblem:
     """The planning problem of ``scenario`` in its environment ``env``."""
-    del particles_hint
     return FleetPathProblem(
         env,
         fleet_settings(scenario),
         n_knots=scenario.planner.knots,
         n_samples=scenario.planner.samples,
         names=[a.name for a in scenario.auvs],
+        knot_order=scenario.planner.knot_order,
     )

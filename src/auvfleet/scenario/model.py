@@ -284,6 +284,20 @@ class Planner(_Section):
     knots: PositiveInt = 10
     samples: Annotated[int, Strict(), Field(ge=4)] = 200
     topology: Literal["all", "chain"] = "all"
+    knot_order: Literal["progress", "index"] = "progress"
+    """How a particle's knots are strung into a path: ``"progress"`` visits them in order
+    of their progress along the start → goal line (no loops; see docs/decisions.md),
+    ``"index"`` in the order they are stored (the paper's literal reading)."""
+    altitude_margin: NonNegativeFloat = 1.0
+    """Samples closer than this to the seabed count as violations [m] (see below)."""
+    clearance_margin: NonNegativeFloat = 0.5
+    """Samples closer than this to a solid count as violations [m]."""
+    separation_margin: NonNegativeFloat = 0.5
+    """AUVs closer than d_safe + this on the time grid count as violations [m].
+
+    The three margins are the planner's: its S samples per path and its time grid are
+    coarser than the validator's ≤ 0.5 m check, and a constraint met at every sample can
+    still be broken between two of them (seabed roughness, a brief close approach)."""
     weights: Weights = Weights()
     energy: EnergyModel = EnergyModel()
     penalty: Penalty = Penalty()

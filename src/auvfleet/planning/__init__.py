@@ -1,0 +1,1 @@
+"""Global path planning: problems, benchmark functions and population-based optimizers."""

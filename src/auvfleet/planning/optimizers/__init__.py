@@ -1,0 +1,46 @@
+"""Population-based optimizers for the global planner (SPEC §4), and their registry.
+
+Every optimizer minimises a :class:`Problem` (a vectorised fitness over a box) with the
+same budget and the same contract; build one by name::
+
+    from auvfleet.planning.optimizers import get_optimizer
+    result = get_optimizer("pso", particles=50, iterations=200).minimize(problem, rng)
+
+Registered baselines: ``pso`` (Kennedy & Eberhart 1995; Shi & Eberhart 1998), ``ga``
+(real-coded, SBX + polynomial mutation), ``gwo`` (Mirjalili et al. 2014), ``woa``
+(Mirjalili & Lewis 2016) and ``boa`` (Arora & Singh 2019). Importing this package
+registers them.
+"""
+
+from .base import (
+    Optimizer,
+    OptimizeResult,
+    Problem,
+    available,
+    get_optimizer,
+    optimizer_parameters,
+    parse_param,
+    register,
+)
+from .boa import BOA
+from .ga import GA
+from .gwo import GWO
+from .pso import PSO, pso_velocity
+from .woa import WOA
+
+__all__ = [
+    "BOA",
+    "GA",
+    "GWO",
+    "PSO",
+    "WOA",
+    "OptimizeResult",
+    "Optimizer",
+    "Problem",
+    "available",
+    "get_optimizer",
+    "optimizer_parameters",
+    "parse_param",
+    "pso_velocity",
+    "register",
+]

@@ -1,0 +1,278 @@
+"""Plan a fleet's global paths with a registered optimizer, score them, judge them.
+
+:func:`plan_fleet` is the one call behind ``auvfleet plan``: it builds the
+:class:`~auvfleet.planning.problem.FleetPathProblem` of a scenario, runs the optimizer with
+a seeded generator, breaks the best plan down per term and per AUV, and has the independent
+validator (:mod:`auvfleet.validation`) decide whether it is feasible. Only the validator's
+verdict makes a plan feasible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from auvfleet.environment.environment import Environment
+from auvfleet.planning.objectives import (
+    FleetSettings,
+    FleetTerms,
+    closest_approach,
+    total_fitness,
+)
+from auvfleet.planning.optimizers import OptimizeResult, get_optimizer, optimizer_parameters
+from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
+from auvfleet.scenario.model import Scenario
+from auvfleet.validation import ValidationReport, validate_fleet
+
+#: Metric names of ``plan.json``'s ``metrics`` and ``per_auv`` blocks.
+METRIC_NAMES = (
+    "path_length",
+    "energy",
+    "smoothness",
+    "threat_penalty",
+    "separation",
+    "communication",
+    "timeliness",
+    "total_fitness",
+    "min_clearance",
+    "min_altitude",
+    "min_separation",
+    "arrival_times",
+)
+
+
+@dataclass
+class PlannedPath:
+    """One AUV's planned path: its knots, its samples and the time at each sample."""
+
+    auv: str
+    knots: np.ndarray  # (D, 3) [m]
+    points: np.ndarray  # (S, 3) [m]
+    t: np.ndarray  # (S,) [s]
+
+
+@dataclass
+class PlanResult:
+    """Everything ``auvfleet plan`` reports about one planning run."""
+
+    scenario: str
+    algorithm: str
+    seed: int
+    params: dict[str, Any]
+    feasible: bool
+    validation: ValidationReport
+    metrics: dict[str, Any]
+    per_auv: dict[str, dict[str, Any]]
+    optimization: OptimizeResult
+    paths: list[PlannedPath] = field(default_factory=list)
+    x: np.ndarray | None = None
+
+    @property
+    def violations(self):
+        return self.validation.violations
+
+
+def resolve_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]):
+    """The optimizer's parameters: its defaults, then the scenario's
+    ``[algorithms.<name>]``, then ``overrides``; ``particles`` and ``iterations`` default to
+    the scenario's ``[planner]`` budget.
+
+    Raises
+    ------
+    ValueError
+        Naming an unknown algorithm or parameter.
+    """
+    known = optimizer_parameters(algorithm)  # raises for an unknown algorithm
+    params: dict[str, Any] = {
+        "particles": scenario.planner.particles,
+        "iterations": scenario.planner.iterations,
+    }
+    from_scenario = dict(scenario.algorithms.get(algorithm, {}))
+    for source, values in (("scenario", from_scenario), ("override", overrides)):
+        for key, value in values.items():
+            if key not in known:
+                where = f"algorithms.{algorithm}.{key}" if source == "scenario" else key
+                raise ValueError(
+                    f"{where}: unknown parameter for {algorithm} "
+                    f"(parameters: {', '.join(sorted(known))})"
+                )
+            default = known[key]
+            if isinstance(default, bool) and not isinstance(value, bool):
+                raise ValueError(f"{key}: expected true or false, got {value!r}")
+            if isinstance(default, (int, float)) and not isinstance(default, bool):
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise ValueError(f"{key}: expected a number, got {value!r}")
+                if isinstance(default, int) and not float(value).is_integer():
+                    raise ValueError(f"{key}: expected an integer, got {value!r}")
+                value = type(default)(value)
+            params[key] = value
+    return params
+
+
+def fleet_breakdown(
+    problem: FleetPathProblem, paths: np.ndarray, terms: FleetTerms, t_node: np.ndarray
+) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """Fleet metrics and per-AUV metrics of ONE plan (terms with P = 1).
+
+    Pair terms (separation, communication) are split half-and-half between the two AUVs of
+    each pair, so per-AUV values add up to the fleet's — ``total_fitness`` included.
+    """
+    s: FleetSettings = problem.settings
+    fleet_total = float(total_fitness(terms, s, 1.0)[0])
+    per: dict[str, dict[str, Any]] = {}
+    pair_sep, pair_com, min_sep, pair_hard = _pair_terms_by_auv(s, paths[0], t_node[0])
+    factor = s.penalty_factor(1.0)
+    for m, name in enumerate(problem.names):
+        own = (
+            s.w_length * terms.length[0, m]
+            + s.w_energy * terms.energy[0, m]
+            + s.w_smoothness * terms.smoothness[0, m]
+            + s.w_threat * terms.threat[0, m]
+            + s.w_separation * pair_sep[m]
+            + s.mu_soft * factor * (terms.timeliness[0, m] + pair_com[m])
+            + s.mu_violation
+            * factor
+            * (terms.violations[0, m] + terms.violation_depth[0, m] + pair_hard[m])
+        )
+        per[name] = {
+            "path_length": float(terms.length[0, m]),
+            "energy": float(terms.energy[0, m]),
+            "smoothness": float(terms.smoothness[0, m]),
+            "threat_penalty": float(terms.threat[0, m]),
+            "separation": float(pair_sep[m]),
+            "communication": float(pair_com[m]),
+            "timeliness": float(terms.timeliness[0, m]),
+            "total_fitness": float(own),
+            "min_clearance": float(terms.min_clearance[0, m]),
+            "min_altitude": float(terms.min_altitude[0, m]),
+            "min_separation": float(min_sep[m]),
+            "arrival_times": float(terms.arrival_time[0, m]),
+            "violations": int(terms.violations[0, m]),
+        }
+    metrics = {
+        "path_length": float(terms.length[0].sum()),
+        "energy": float(terms.energy[0].sum()),
+        "smoothness": float(terms.smoothness[0].sum()),
+        "threat_penalty": float(terms.threat[0].sum()),
+        "separation": float(terms.separation[0]),
+        "communication": float(terms.communication[0]),
+        "timeliness": float(terms.timeliness[0].sum()),
+        "total_fitness": fleet_total,
+        "min_clearance": float(terms.min_clearance[0].min()),
+        "min_altitude": float(terms.min_altitude[0].min()),
+        "min_separation": float(terms.min_separation[0]),
+        "arrival_times": [float(t) for t in terms.arrival_time[0]],
+        "violations": int(terms.violations[0].sum()),
+    }
+    return metrics, per
+
+
+def _pair_terms_by_auv(s: FleetSettings, paths: np.ndarray, t_node: np.ndarray):
+    """Per AUV: half of each of its pairs' separation and communication terms, and its
+    closest approach to any other AUV, and half of its pairs' hard separation measure
+    (grid points closer than d_safe plus their shortfall) — on the objective's time grid.
+
+    ``paths`` (M, S, 3) and ``t_node`` (M, S) of one plan.
+    """
+    n_m = paths.shape[0]
+    sep = np.zeros(n_m)
+    com = np.zeros(n_m)
+    closest = np.full(n_m, np.inf)
+    hard = np.zeros(n_m)
+    if n_m < 2:
+        return sep, com, closest, hard
+    grid = np.linspace(0.0, t_node.max(), s.time_samples)
+    pos = np.stack(
+        [
+            np.stack([np.interp(grid, t_node[m], paths[m, :, c]) for c in range(3)], -1)
+            for m in range(n_m)
+        ]
+    )
+    comm = {(int(i), int(j)) for i, j in s.pairs}
+    for i in range(n_m):
+        for j in range(i + 1, n_m):
+            d_grid = np.linalg.norm(pos[i] - pos[j], axis=-1)
+            d = closest_approach(pos[i] - pos[j])
+            f2 = (np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2
+            g1 = np.maximum(d_grid - s.d_com, 0.0).sum() if (i, j) in comm else 0.0
+            hard_d = s.d_safe + s.separation_margin
+            too_close = (d < hard_d).sum() + np.maximum(hard_d - d, 0.0).sum()
+            for k in (i, j):
+                sep[k] += 0.5 * f2
+                com[k] += 0.5 * g1
+                hard[k] += 0.5 * too_close
+                closest[k] = min(closest[k], float(d.min()))
+    return sep, com, closest, hard
+
+
+def plan_fleet(
+    scenario: Scenario,
+    env: Environment,
+    *,
+    algorithm: str | None = None,
+    seed: int = 0,
+    params: dict[str, Any] | None = None,
+    callback=None,
+) -> PlanResult:
+    """Plan all AUVs of ``scenario`` jointly and judge the result independently.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    env : Environment
+        The scenario's resolved environment.
+    algorithm : str, optional
+        A registered optimizer; the scenario's ``planner.algorithm`` by default.
+    seed : int
+        Seeds the optimizer's generator; the same seed gives the same plan.
+    params : dict, optional
+        Optimizer parameters overriding the scenario's (``particles``, ``iterations``, ...).
+    callback : callable, optional
+        ``callback(iteration, best_fitness)`` after every iteration (progress display).
+    """
+    algorithm = algorithm or scenario.planner.algorithm
+    resolved = resolve_params(scenario, algorithm, params or {})
+    optimizer = get_optimizer(algorithm, **resolved)
+    problem = problem_from_scenario(scenario, env)
+    rng = np.random.default_rng(seed)
+    result = optimizer.minimize(problem, rng, callback=callback)
+
+    X = result.x[None, :]
+    paths = problem.paths(X)
+    terms, t_node = problem.terms_of_paths(paths)
+    metrics, per_auv = fleet_breakdown(problem, paths, terms, t_node)
+    ctrl = problem.control_points(X)[0]
+    report = validate_fleet(
+        env,
+        list(ctrl),
+        problem.settings.speeds,
+        problem.names,
+        problem.settings.d_safe,
+    )
+    # The dense, exact figures of the validator are the ones reported for safety margins.
+    metrics["min_clearance"] = float(report.min_clearance)
+    metrics["min_altitude"] = float(report.min_altitude)
+    metrics["min_separation"] = float(report.min_separation)
+    for name, values in report.per_auv.items():
+        per_auv[name]["min_clearance"] = float(values["min_clearance"])
+        per_auv[name]["min_altitude"] = float(values["min_altitude"])
+    knots = problem.knots(X)[0]
+    planned = [
+        PlannedPath(name, knots[m], paths[0, m], t_node[0, m])
+        for m, name in enumerate(problem.names)
+    ]
+    return PlanResult(
+        scenario=scenario.name,
+        algorithm=algorithm,
+        seed=seed,
+        params=resolved,
+        feasible=bool(report.feasible),
+        validation=report,
+        metrics=metrics,
+        per_auv=per_auv,
+        optimization=result,
+        paths=planned,
+        x=result.x,
+    )
