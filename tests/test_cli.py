@@ -113,3 +113,116 @@ def test_run_default_leaves_figures_and_exports(tmp_path):
     with np.load(out / "environment.npz") as npz:
         assert npz["terrain_z"].shape == (201, 201)
         assert npz["current_u"].shape[:2] == (81, 3)
+
+
+def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text):
+    scen = tmp_path / "small.toml"
+    scen.write_text(small_scenario_text, encoding="utf-8")
+    out = tmp_path / "plan"
+    res = auvfleet(
+        "plan",
+        str(scen),
+        "--algorithm",
+        "pso",
+        "--seed",
+        "3",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--param",
+        "w=0.6",
+        "--out",
+        str(out),
+    )
+    assert res.returncode in (0, 3), res.stderr
+    doc = json.loads((out / "plan.json").read_text())
+    for key in (
+        "scenario",
+        "algorithm",
+        "seed",
+        "params",
+        "feasible",
+        "violations",
+        "metrics",
+        "per_auv",
+        "history",
+        "iterations",
+        "evaluations",
+        "elapsed_s",
+        "paths",
+    ):
+        assert key in doc
+    assert doc["algorithm"] == "pso" and doc["seed"] == 3 and doc["params"]["w"] == 0.6
+    assert doc["evaluations"] == 30 * 31 + 1 and len(doc["history"]["best"]) == 31
+    for key in (
+        "path_length",
+        "energy",
+        "smoothness",
+        "threat_penalty",
+        "separation",
+        "communication",
+        "timeliness",
+        "total_fitness",
+        "min_clearance",
+        "min_altitude",
+        "min_separation",
+        "arrival_times",
+    ):
+        assert key in doc["metrics"] and key in doc["per_auv"]["a"]
+    # Exit status and the file agree with the validator's verdict; violations are listed.
+    assert (res.returncode == 0) == doc["feasible"] == (doc["violations"] == [])
+    if res.returncode == 3:
+        assert "infeasible plan" in res.stderr
+    for v in doc["violations"]:
+        assert set(v) >= {"auv", "kind", "t", "position"}
+    # paths.csv holds every sample of every path, in time order.
+    rows = (out / "paths.csv").read_text().splitlines()
+    assert rows[0] == "auv,index,t,x,y,z"
+    assert len(rows) == 1 + 2 * 200
+    a_times = [float(r.split(",")[2]) for r in rows[1:] if r.startswith("a,")]
+    assert a_times == sorted(a_times) and a_times[0] == 0.0
+    names = {p.name for p in out.iterdir()}
+    assert {"plan_top.png", "plan_3d.png", "convergence.png"} <= names
+
+
+def test_plan_same_seed_same_plan(tmp_path, small_scenario_text):
+    scen = tmp_path / "small.toml"
+    scen.write_text(small_scenario_text, encoding="utf-8")
+    docs = []
+    for run in ("one", "two"):
+        auvfleet(
+            "plan",
+            str(scen),
+            "--algorithm",
+            "ga",
+            "--seed",
+            "5",
+            "--particles",
+            "20",
+            "--iterations",
+            "10",
+            "--no-figures",
+            "--out",
+            str(tmp_path / run),
+        )
+        doc = json.loads((tmp_path / run / "plan.json").read_text())
+        docs.append((doc["paths"], doc["metrics"], doc["history"]))
+    assert docs[0] == docs[1]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--algorithm", "nope"], "--algorithm: unknown algorithm 'nope'"),
+        (["--param", "bogus=1"], "--param bogus: unknown parameter 'bogus' for pso"),
+        (["--param", "w=abc"], "--param w: parameter 'w': expected a number"),
+        (["--param", "w"], "--param: expected KEY=VALUE"),
+        (["--particles", "0"], "--particles"),
+    ],
+)
+def test_plan_bad_arguments_exit_2(tmp_path, args, message):
+    res = auvfleet("plan", "--algorithm", "pso", *args, "--out", str(tmp_path / "x"))
+    assert res.returncode == 2
+    assert message in res.stderr
+    assert "Traceback" not in res.stderr

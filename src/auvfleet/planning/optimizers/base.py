@@ -121,8 +121,8 @@ class OptimizeResult:
     history : dict of str to numpy.ndarray
         Per iteration ``0 … nit`` (length ``nit + 1``): ``best``, the best-so-far fitness
         (non-increasing; each value as evaluated at its own iteration's progress);
-        ``mean``, the mean finite fitness of the current population (NaN when none is
-        finite); ``diversity``, the mean Euclidean distance of the population to its
+        ``mean``, the mean finite fitness, on the same final scale as ``best``, of the
+        candidates evaluated in that iteration (NaN when none is finite); ``diversity``, the mean Euclidean distance of the population to its
         centroid in box-normalised coordinates [0, 1]^n_var (dimensionless).
     elapsed_s : float
         Wall time of the run [s].
@@ -417,6 +417,9 @@ class Optimizer:
             )
 
     def _record(self, X: np.ndarray, F: np.ndarray) -> None:
+        # The mean goes on the same (final) scale as the best: that of the candidates
+        # evaluated in this iteration, re-scored at progress 1.
+        F = self._rescore(self._last_base, self._last_penalty, 1.0)
         finite = F[np.isfinite(F)]
         Z = (X - self._lower) * self._inv_span
         spread = np.linalg.norm(Z - Z.mean(axis=0), axis=1).mean()
