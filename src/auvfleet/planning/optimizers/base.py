@@ -120,10 +120,10 @@ class OptimizeResult:
         Fitness evaluations (candidates), including the final re-evaluation.
     history : dict of str to numpy.ndarray
         Per iteration ``0 … nit`` (length ``nit + 1``): ``best``, the best-so-far fitness
-        (non-increasing; each value as evaluated at its own iteration's progress);
-        ``mean``, the mean finite fitness, on the same final scale as ``best``, of the
-        candidates evaluated in that iteration (NaN when none is finite); ``diversity``, the mean Euclidean distance of the population to its
-        centroid in box-normalised coordinates [0, 1]^n_var (dimensionless).
+        on the final scale (``progress = 1``; non-increasing); ``mean``, the mean finite
+        fitness, on the same scale, of the candidates evaluated in that iteration (NaN
+        when none is finite); ``diversity``, the mean Euclidean distance of the
+        population to its centroid in box-normalised coordinates [0, 1]^n_var.
     elapsed_s : float
         Wall time of the run [s].
     stop_iteration : int
