@@ -293,3 +293,16 @@ def test_knots_decode_in_order_of_progress():
     # The same knots, only reordered; "index" keeps the stored order.
     np.testing.assert_array_equal(index.knots(X), X.reshape(6, 2, 5, 3))
     np.testing.assert_array_equal(np.sort(k, axis=2), np.sort(index.knots(X), axis=2))
+
+
+def test_a_pass_between_grid_times_is_seen():
+    env = make_env()
+    # Crossing at (60, 50) at t = 50 s; with 4 grid times (0, 33, 67, 100 s) no grid time
+    # is near the crossing, but the closest approach between grid times is.
+    a = line([10, 50, 30], [110, 50, 30])
+    b = line([60, 0, 30], [60, 100, 30])
+    s0 = settings(n_auvs=2, time_samples=4)
+    s = FleetSettings(**{**s0.__dict__, "speeds": np.array([1.0, 1.0])})
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.min_separation[0] < 0.5
+        assert terms.separation_violations[0] >= 1
