@@ -133,6 +133,8 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise UsageError(f"--param: expected KEY=VALUE, got {item!r}")
+        # `--param imopso.chebyshev=false` names the algorithm as the scenario file does.
+        key = key.strip().removeprefix(f"{algorithm}.")
         try:
             params[key.strip()] = parse_param(algorithm, key.strip(), value.strip())
         except ValueError as exc:

@@ -61,6 +61,7 @@ class FleetPathProblem:
         n_samples: int = 200,
         names=None,
         knot_order: str = "progress",
+        density_ratio: float = 0.0,
     ):
         self.env = env
         self.settings = settings
@@ -68,6 +69,8 @@ class FleetPathProblem:
         if knot_order not in ("progress", "index"):
             raise ValueError(f"knot_order: unknown order {knot_order!r}")
         self.knot_order = knot_order
+        #: ρ_obs / ρ_max of the scene in [0, 1], read by density-aware optimizers (IMOPSO).
+        self.density_ratio = float(np.clip(density_ratio, 0.0, 1.0))
         direction = settings.goals - settings.starts
         self._direction = direction / np.maximum(
             np.linalg.norm(direction, axis=1, keepdims=True), 1e-12
@@ -265,4 +268,5 @@ def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProb
         n_samples=scenario.planner.samples,
         names=[a.name for a in scenario.auvs],
         knot_order=scenario.planner.knot_order,
+        density_ratio=env.global_density / scenario.density_max,
     )
