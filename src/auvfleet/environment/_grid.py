@@ -11,25 +11,38 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+#: Below this many points the serial kernel runs: waking the worker threads costs more
+#: than it saves (milliseconds on a loaded machine).
+PARALLEL_MIN_POINTS = 8192
 
-@numba.njit(cache=True, parallel=True, fastmath=False)
-def _bilinear_kernel(values, x0, y0, inv_dx, inv_dy, qx, qy, out):  # pragma: no cover - jit
+
+@numba.njit(cache=True, inline="always")
+def _bilinear_at(values, x0, y0, inv_dx, inv_dy, px, py):  # pragma: no cover - jit
     ny, nx = values.shape
+    # Clamp to the grid: outside it the edge value holds.
+    fx = min(max((px - x0) * inv_dx, 0.0), nx - 1.0)
+    fy = min(max((py - y0) * inv_dy, 0.0), ny - 1.0)
+    ix = min(int(fx), nx - 2)
+    iy = min(int(fy), ny - 2)
+    tx = fx - ix
+    ty = fy - iy
+    v00 = values[iy, ix]
+    v01 = values[iy, ix + 1]
+    v10 = values[iy + 1, ix]
+    v11 = values[iy + 1, ix + 1]
+    return (v00 * (1.0 - tx) + v01 * tx) * (1.0 - ty) + (v10 * (1.0 - tx) + v11 * tx) * ty
+
+
+@numba.njit(cache=True, parallel=True)
+def _bilinear_parallel(values, x0, y0, inv_dx, inv_dy, qx, qy, out):  # pragma: no cover
     for i in numba.prange(qx.size):
-        fx = (qx[i] - x0) * inv_dx
-        fy = (qy[i] - y0) * inv_dy
-        # Clamp to the grid: outside it the edge value holds.
-        fx = min(max(fx, 0.0), nx - 1.0)
-        fy = min(max(fy, 0.0), ny - 1.0)
-        ix = min(int(fx), nx - 2)
-        iy = min(int(fy), ny - 2)
-        tx = fx - ix
-        ty = fy - iy
-        v00 = values[iy, ix]
-        v01 = values[iy, ix + 1]
-        v10 = values[iy + 1, ix]
-        v11 = values[iy + 1, ix + 1]
-        out[i] = (v00 * (1.0 - tx) + v01 * tx) * (1.0 - ty) + (v10 * (1.0 - tx) + v11 * tx) * ty
+        out[i] = _bilinear_at(values, x0, y0, inv_dx, inv_dy, qx[i], qy[i])
+
+
+@numba.njit(cache=True)
+def _bilinear_serial(values, x0, y0, inv_dx, inv_dy, qx, qy, out):  # pragma: no cover
+    for i in range(qx.size):
+        out[i] = _bilinear_at(values, x0, y0, inv_dx, inv_dy, qx[i], qy[i])
 
 
 def bilinear(values: np.ndarray, x: np.ndarray, y: np.ndarray, qx, qy) -> np.ndarray:
@@ -52,7 +65,8 @@ def bilinear(values: np.ndarray, x: np.ndarray, y: np.ndarray, qx, qy) -> np.nda
     qx, qy = np.broadcast_arrays(np.asarray(qx, dtype=np.float64), np.asarray(qy, np.float64))
     shape = qx.shape
     out = np.empty(qx.size)
-    _bilinear_kernel(
+    kernel = _bilinear_parallel if qx.size >= PARALLEL_MIN_POINTS else _bilinear_serial
+    kernel(
         np.ascontiguousarray(values, dtype=np.float64),
         float(x[0]),
         float(y[0]),

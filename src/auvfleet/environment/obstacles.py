@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from auvfleet.environment._grid import PARALLEL_MIN_POINTS
+
 
 @dataclass(frozen=True)
 class CylinderSolid:
@@ -55,29 +57,33 @@ def _cuboid_sdf(px, py, pz, x0, y0, x1, y1, h):  # pragma: no cover - jit
     return np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
 
 
+@numba.njit(cache=True, inline="always")
+def _nearest_solid(px, py, pz, cyl, cub):  # pragma: no cover - jit
+    best = np.inf
+    which = -1
+    for j in range(cyl.shape[0]):
+        d = _cylinder_sdf(px, py, pz, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3])
+        if d < best:
+            best = d
+            which = j
+    for k in range(cub.shape[0]):
+        d = _cuboid_sdf(px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4])
+        if d < best:
+            best = d
+            which = cyl.shape[0] + k
+    return best, which
+
+
 @numba.njit(cache=True, parallel=True)
-def _min_clearance_kernel(pts, cyl, cub, out, nearest):  # pragma: no cover - jit
-    n = pts.shape[0]
-    ncyl = cyl.shape[0]
-    ncub = cub.shape[0]
-    for i in numba.prange(n):
-        px = pts[i, 0]
-        py = pts[i, 1]
-        pz = pts[i, 2]
-        best = np.inf
-        which = -1
-        for j in range(ncyl):
-            d = _cylinder_sdf(px, py, pz, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3])
-            if d < best:
-                best = d
-                which = j
-        for k in range(ncub):
-            d = _cuboid_sdf(px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4])
-            if d < best:
-                best = d
-                which = ncyl + k
-        out[i] = best
-        nearest[i] = which
+def _clearance_parallel(pts, cyl, cub, out, nearest):  # pragma: no cover - jit
+    for i in numba.prange(pts.shape[0]):
+        out[i], nearest[i] = _nearest_solid(pts[i, 0], pts[i, 1], pts[i, 2], cyl, cub)
+
+
+@numba.njit(cache=True)
+def _clearance_serial(pts, cyl, cub, out, nearest):  # pragma: no cover - jit
+    for i in range(pts.shape[0]):
+        out[i], nearest[i] = _nearest_solid(pts[i, 0], pts[i, 1], pts[i, 2], cyl, cub)
 
 
 class StaticObstacles:
@@ -134,7 +140,9 @@ class StaticObstacles:
         flat = np.ascontiguousarray(pts.reshape(-1, 3))
         out = np.empty(flat.shape[0])
         nearest = np.empty(flat.shape[0], dtype=np.int64)
-        _min_clearance_kernel(flat, self._cyl, self._cub, out, nearest)
+        # Waking the worker threads costs more than small queries take.
+        kernel = _clearance_parallel if flat.shape[0] >= PARALLEL_MIN_POINTS else _clearance_serial
+        kernel(flat, self._cyl, self._cub, out, nearest)
         return out.reshape(shape), nearest.reshape(shape)
 
     def clearance(self, points) -> np.ndarray:

@@ -17,23 +17,9 @@ import math
 import numba
 import numpy as np
 
+from auvfleet.environment._grid import _bilinear_at
 from auvfleet.environment.currents import current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
-
-
-@numba.njit(cache=True, inline="always")
-def _seabed(px, py, heights, tg):  # pragma: no cover - jit
-    # Bilinear on the terrain grid, clamped at the edges (as auvfleet.environment._grid).
-    ny, nx = heights.shape
-    fx = min(max((px - tg[0]) * tg[1], 0.0), nx - 1.0)
-    fy = min(max((py - tg[2]) * tg[3], 0.0), ny - 1.0)
-    ix = min(int(fx), nx - 2)
-    iy = min(int(fy), ny - 2)
-    tx = fx - ix
-    ty = fy - iy
-    return (heights[iy, ix] * (1.0 - tx) + heights[iy, ix + 1] * tx) * (1.0 - ty) + (
-        heights[iy + 1, ix] * (1.0 - tx) + heights[iy + 1, ix + 1] * tx
-    ) * ty
 
 
 @numba.njit(cache=True, parallel=True)
@@ -114,7 +100,7 @@ def fleet_path_terms(
             px = paths[p, m, i, 0]
             py = paths[p, m, i, 1]
             pz = paths[p, m, i, 2]
-            alt = pz - _seabed(px, py, heights, tgeom)
+            alt = pz - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], px, py)
             min_alt = min(min_alt, alt)
             if alt < margins[0]:
                 viol += 1.0

@@ -9,12 +9,19 @@ total fitness (P,), so every optimizer sees the same problem and the same number
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from auvfleet.environment.currents import as_gridded
 from auvfleet.environment.environment import Environment
 from auvfleet.planning import _fused
+from auvfleet.planning.channels import (
+    DEFAULT_WEIGHTS,
+    CriticalChannels,
+    channel_particles,
+    problem_channels,
+)
 from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
@@ -62,6 +69,9 @@ class FleetPathProblem:
         names=None,
         knot_order: str = "progress",
         density_ratio: float = 0.0,
+        seamounts=(),
+        density_max: float | None = None,
+        channel_weights=DEFAULT_WEIGHTS,
     ):
         self.env = env
         self.settings = settings
@@ -71,6 +81,11 @@ class FleetPathProblem:
         self.knot_order = knot_order
         #: ρ_obs / ρ_max of the scene in [0, 1], read by density-aware optimizers (IMOPSO).
         self.density_ratio = float(np.clip(density_ratio, 0.0, 1.0))
+        # What the channel search of boundary injection needs (the Environment does not
+        # keep the seamounts it was built from).
+        self.seamounts = tuple(seamounts)
+        self.density_max = None if density_max is None else float(density_max)
+        self.channel_weights = tuple(float(w) for w in channel_weights)
         direction = settings.goals - settings.starts
         self._direction = direction / np.maximum(
             np.linalg.norm(direction, axis=1, keepdims=True), 1e-12
@@ -102,6 +117,15 @@ class FleetPathProblem:
         for i, j in settings.pairs:
             comm[i, j] = comm[j, i] = 1
         self._comm = comm
+
+    @cached_property
+    def channels(self) -> CriticalChannels:
+        """Critical channels of the scene (SPEC §4.1 item 3), computed once."""
+        return problem_channels(self)
+
+    def boundary_candidates(self, count: int, rng: np.random.Generator) -> np.ndarray:
+        """(count, n_var) decision vectors routed through the critical channels (§3.1.3)."""
+        return channel_particles(self, count, rng, self.channel_weights, channels=self.channels)
 
     # --- decoding ----------------------------------------------------------------------
     def knots(self, X: np.ndarray) -> np.ndarray:
@@ -269,4 +293,6 @@ def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProb
         names=[a.name for a in scenario.auvs],
         knot_order=scenario.planner.knot_order,
         density_ratio=env.global_density / scenario.density_max,
+        seamounts=scenario.seamounts,
+        density_max=scenario.density_max,
     )
