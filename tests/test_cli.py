@@ -226,3 +226,22 @@ def test_plan_bad_arguments_exit_2(tmp_path, args, message):
     assert res.returncode == 2
     assert message in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text):
+    scen = tmp_path / "small.toml"
+    scen.write_text(small_scenario_text, encoding="utf-8")
+    out = tmp_path / "iq"
+    res = auvfleet(
+        "init-quality", str(scen), "--particles", "40", "--seeds", "2", "--out", str(out)
+    )
+    assert res.returncode == 0, res.stderr
+    doc = json.loads((out / "init_quality.json").read_text())
+    methods = [row["method"] for row in doc["rows"]]
+    assert methods == ["random", "chebyshev", "chebyshev+pre", "cpb"]
+    by = {row["method"]: row for row in doc["rows"]}
+    # The Chebyshev map piles particles near the bounds; uniform sampling does not.
+    assert by["chebyshev"]["near_bound_coords"] > 2 * by["random"]["near_bound_coords"]
+    csv_rows = (out / "init_quality.csv").read_text().splitlines()
+    assert csv_rows[0].startswith("method,cd_xy") and len(csv_rows) == 5
+    assert (out / "init_scatter.png").read_bytes()[:4] == b"\x89PNG"

@@ -83,6 +83,25 @@ def _parser() -> argparse.ArgumentParser:
     )
     plan.add_argument("--no-figures", action="store_true", help="write the data files only")
 
+    init = sub.add_parser(
+        "init-quality", help="compare the initialisations of IMOPSO (the paper's Figs 3-5)"
+    )
+    _add_scenario_argument(init)
+    init.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    init.add_argument(
+        "--particles",
+        type=_positive_int,
+        default=None,
+        help="population size (default: the scenario's planner.particles)",
+    )
+    init.add_argument(
+        "--seeds",
+        type=_positive_int,
+        default=30,
+        help="seeds to take the medians over (default 30)",
+    )
+    init.add_argument("--no-figures", action="store_true", help="write the data files only")
+
     run = sub.add_parser("run", help="the main job: build the environment of a scenario")
     _add_scenario_argument(run)
     _add_common_run_options(run)
@@ -384,6 +403,66 @@ def _print_plan_summary(result, written: list[Path]) -> None:
         print(f"wrote          {path}")
 
 
+def _cmd_init_quality(args) -> int:
+    import json
+
+    import numpy as np
+
+    from auvfleet.environment.build import build_environment
+    from auvfleet.io.atomic import write_text_atomic
+    from auvfleet.planning.init_quality import (
+        MEASURES,
+        boundary_count,
+        compare_initialisations,
+        initial_populations,
+    )
+    from auvfleet.planning.problem import problem_from_scenario
+
+    loaded = load_scenario(args.scenario)
+    scenario = loaded.scenario
+    out = _out_dir(args.out)
+    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
+    problem = problem_from_scenario(scenario, env)
+    n = args.particles or scenario.planner.particles
+    rows = compare_initialisations(problem, n, range(args.seeds))
+    written = [out / "init_quality.json", out / "init_quality.csv"]
+    doc = {
+        "scenario": scenario.name,
+        "particles": n,
+        "seeds": args.seeds,
+        "density_ratio": problem.density_ratio,
+        "rows": rows,
+    }
+    write_text_atomic(written[0], json.dumps(doc, indent=1) + "\n")
+    columns = ["method", *MEASURES, "time_ms"]
+    lines = [",".join(columns)] + [",".join(str(row[c]) for c in columns) for row in rows]
+    write_text_atomic(written[1], "\n".join(lines) + "\n")
+    if not args.no_figures:
+        from auvfleet.viz.init_figures import plot_init_scatter
+
+        pops = initial_populations(problem, n, np.random.default_rng(0))
+        k = boundary_count(n, problem.density_ratio)
+        plot_init_scatter(
+            env,
+            scenario,
+            pops,
+            out / "init_scatter.png",
+            channels=problem.channels,
+            injected={"cpb": range(n - k, n)},
+        )
+        written.append(out / "init_scatter.png")
+    print(f"initialisation quality — {scenario.name}, {n} particles, median of {args.seeds} seeds")
+    print(f"{'method':15s} {'CD(x,y)':>10s} {'near-bound coords':>18s} {'NN CV':>8s} {'ms':>7s}")
+    for row in rows:
+        print(
+            f"{row['method']:15s} {row['cd_xy']:10.5f} {row['near_bound_coords']:18.3f} "
+            f"{row['nn_cv']:8.3f} {row['time_ms']:7.1f}"
+        )
+    for path in written:
+        print(f"wrote          {path}")
+    return EXIT_OK
+
+
 def _cmd_run(args) -> int:
     summary, written, build_s = _write_environment(args)
     _print_environment_summary(summary, written, build_s)
@@ -395,7 +474,13 @@ def _cmd_run(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
-    handlers = {"scenario": _cmd_scenario, "env": _cmd_env, "plan": _cmd_plan, "run": _cmd_run}
+    handlers = {
+        "scenario": _cmd_scenario,
+        "env": _cmd_env,
+        "plan": _cmd_plan,
+        "init-quality": _cmd_init_quality,
+        "run": _cmd_run,
+    }
     try:
         return handlers[args.command](args)
     except ScenarioError as exc:
