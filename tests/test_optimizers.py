@@ -104,7 +104,9 @@ def test_budget_progress_and_history_shapes(name):
         problem, np.random.default_rng(0), callback=lambda it, best: calls.append((it, best))
     )
     assert result.nfev == P * (T + 1) + 1
-    assert result.nit == result.stop_iteration == T
+    # The whole budget is used; a convergence test (IMOPSO's) may only report an earlier
+    # stopping iteration, never end a default run early.
+    assert result.nit == T and 0 <= result.stop_iteration <= T
     assert result.algorithm == name
     # progress t/T for iteration t, P candidates each, then the final re-evaluation at 1.
     progress = np.array([p for X, p in problem.calls for _ in range(len(X))])

@@ -245,3 +245,16 @@ def test_toml_is_plain_toml(small_text):
     # The format is plain TOML: any TOML reader sees the same structure.
     data = tomllib.loads(small_text)
     assert data["auvs"][1]["name"] == "b"
+
+
+def test_algorithm_sections_are_checked(small_text, write_scenario, capsys):
+    text = small_text + (
+        '\n[planner]\nalgorithm = "nope"\n\n[algorithms.pso]\nw = 0.5\nbogus = 1\nc1 = "x"\n'
+        "\n[algorithms.zzz]\na = 1\n"
+    )
+    code, err = run_validate(write_scenario(text), capsys)
+    assert code == 2
+    assert err[0].startswith("planner.algorithm: unknown algorithm 'nope'")
+    assert "algorithms.pso.bogus: unknown parameter" in err
+    assert "algorithms.pso.c1: expected float, got 'x'" in err
+    assert err[-1].startswith("algorithms.zzz: unknown algorithm")

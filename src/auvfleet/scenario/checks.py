@@ -22,6 +22,39 @@ def _duplicates(names: list[str], path: str) -> list[str]:
     return problems
 
 
+def _algorithm_problems(scenario: Scenario) -> list[str]:
+    """Unknown optimizers or parameters in [planner] and [algorithms.*]."""
+    from auvfleet.planning.optimizers import available, optimizer_parameters
+
+    names = available()
+    problems = []
+    if scenario.planner.algorithm not in names:
+        problems.append(
+            f"planner.algorithm: unknown algorithm {scenario.planner.algorithm!r} "
+            f"(available: {', '.join(names)})"
+        )
+    for algorithm, params in scenario.algorithms.items():
+        if algorithm not in names:
+            problems.append(
+                f"algorithms.{algorithm}: unknown algorithm (available: {', '.join(names)})"
+            )
+            continue
+        known = optimizer_parameters(algorithm)
+        for key, value in params.items():
+            if key not in known:
+                problems.append(f"algorithms.{algorithm}.{key}: unknown parameter")
+                continue
+            default = known[key]
+            if isinstance(default, bool) != isinstance(value, bool) or (
+                isinstance(default, (int, float)) and isinstance(value, str)
+            ):
+                problems.append(
+                    f"algorithms.{algorithm}.{key}: expected {type(default).__name__}, "
+                    f"got {value!r}"
+                )
+    return problems
+
+
 def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = None) -> list[str]:
     """Every problem of ``scenario`` that only the resolved scene shows, one line each."""
     problems: list[str] = []
@@ -47,6 +80,8 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
                     f"current.vortices[{i}].layers[{j}]: layer {layer} does not exist "
                     f"(there are {n_layers}, indexed from 0)"
                 )
+
+    problems += _algorithm_problems(scenario)
 
     bounds = domain_bounds(scenario)
     terrain = build_terrain(scenario, terrain_heights)

@@ -25,6 +25,7 @@ from .base import (
 from .boa import BOA
 from .ga import GA
 from .gwo import GWO
+from .imopso import IMOPSO
 from .pso import PSO, pso_velocity
 from .woa import WOA
 
@@ -32,6 +33,7 @@ __all__ = [
     "BOA",
     "GA",
     "GWO",
+    "IMOPSO",
     "PSO",
     "WOA",
     "OptimizeResult",
