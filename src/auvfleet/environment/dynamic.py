@@ -57,6 +57,21 @@ class ObstacleTrack:
     velocities: np.ndarray
 
 
+def model_acceleration(
+    model: DynamicModel, positions: np.ndarray, velocities: np.ndarray, goals: np.ndarray
+) -> np.ndarray:
+    """The noise-free acceleration of SPEC §1.5, (N, 3) [m/s²]: pull towards the goal
+    minus damping. The stochastic step adds ξ_a to it; predictors use it as it is."""
+    to_goal = goals - positions
+    dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
+    direction = to_goal / np.maximum(dist, 1e-12)
+    if model.damping_model == "linear":
+        drag = model.damping * velocities
+    else:
+        drag = model.damping * np.linalg.norm(velocities, axis=1, keepdims=True) * velocities
+    return model.tendency_gain * direction - drag
+
+
 class DynamicObstacles:
     """A set of moving spheres stepped together, vectorised over obstacles.
 
@@ -124,15 +139,8 @@ class DynamicObstacles:
         m = self.model
         p, v = state.positions, state.velocities
         goal = self.waypoints[np.arange(n), state.targets]
-        to_goal = goal - p
-        dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
-        direction = to_goal / np.maximum(dist, 1e-12)
-        if m.damping_model == "linear":
-            drag = m.damping * v
-        else:
-            drag = m.damping * np.linalg.norm(v, axis=1, keepdims=True) * v
         noise = rng.standard_normal((3, n, 3))
-        a = m.tendency_gain * direction - drag + np.sqrt(m.accel_noise_var) * noise[0]
+        a = model_acceleration(m, p, v, goal) + np.sqrt(m.accel_noise_var) * noise[0]
         v_new = v + a * dt + m.velocity_noise * noise[1]
         p_new = p + v * dt + 0.5 * a * dt * dt + m.position_noise * noise[2]
         p_new, v_new = self._clamp(p_new, v_new)

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
+from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles, model_acceleration
 
 __all__ = [
     "ArimaForecaster",
@@ -832,14 +832,7 @@ def physics_rollout(
     out_v = np.empty((steps, n, 3))
     for s in range(steps):
         goal = wps[rows, tgt]
-        to_goal = goal - p
-        dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
-        direction = to_goal / np.maximum(dist, 1e-12)
-        if model.damping_model == "linear":
-            drag = model.damping * v
-        else:
-            drag = model.damping * np.linalg.norm(v, axis=1, keepdims=True) * v
-        a = model.tendency_gain * direction - drag
+        a = model_acceleration(model, p, v, goal)
         p = p + v * dt + 0.5 * a * dt * dt
         v = v + a * dt
         if radii is not None:
