@@ -128,24 +128,81 @@ def total_fitness(terms: FleetTerms, settings: FleetSettings, progress: float = 
     return base + settings.penalty_factor(progress) * penalty
 
 
+def weighted_parts(s: FleetSettings, length, energy, smoothness, threat, separation, soft, hard):
+    """The weighting of J in two parts, ``(base, penalty)``, for any array shapes.
+
+    base = w_L·L + w_E·E + w_S·S + w_T·T + w_sep·f2 and penalty = μ0·soft + μ_V0·hard, so
+    that J = base + factor(t)·penalty. Used for whole plans and for per-AUV shares.
+    """
+    base = (
+        s.w_length * length
+        + s.w_energy * energy
+        + s.w_smoothness * smoothness
+        + s.w_threat * threat
+        + s.w_separation * separation
+    )
+    return base, s.mu_soft * soft + s.mu_violation * hard
+
+
 def penalty_parts(terms: FleetTerms, settings: FleetSettings) -> tuple[np.ndarray, np.ndarray]:
     """J split as ``base + factor(t) · penalty`` (both (P,)); see :func:`total_fitness`."""
-    s = settings
-    base = (
-        s.w_length * terms.length
-        + s.w_energy * terms.energy
-        + s.w_smoothness * terms.smoothness
-        + s.w_threat * terms.threat
-    ).sum(axis=1) + s.w_separation * terms.separation
-    penalty = s.mu_soft * (terms.communication + terms.timeliness.sum(axis=1)) + (
-        s.mu_violation
-        * (
-            (terms.violations + terms.violation_depth).sum(axis=1)
-            + terms.separation_violations
-            + terms.separation_shortfall
-        )
+    return weighted_parts(
+        settings,
+        terms.length.sum(axis=1),
+        terms.energy.sum(axis=1),
+        terms.smoothness.sum(axis=1),
+        terms.threat.sum(axis=1),
+        terms.separation,
+        terms.communication + terms.timeliness.sum(axis=1),
+        (terms.violations + terms.violation_depth).sum(axis=1)
+        + terms.separation_violations
+        + terms.separation_shortfall,
     )
-    return base, penalty
+
+
+def fleet_on_time_grid(paths: np.ndarray, t_node: np.ndarray, n_grid: int) -> np.ndarray:
+    """Positions (M, K, 3) of one plan's AUVs at K common times from 0 to the last arrival.
+
+    ``paths`` (M, S, 3), ``t_node`` (M, S); linear in time, an arrived AUV holds its goal.
+    """
+    grid = np.linspace(0.0, t_node.max(), n_grid)
+    return np.stack(
+        [
+            np.stack([np.interp(grid, t_node[m], paths[m, :, c]) for c in range(3)], -1)
+            for m in range(paths.shape[0])
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class PairTerms:
+    """One AUV pair's terms on the common time grid (see :class:`FleetTerms`)."""
+
+    separation: float  # f2 share of this pair
+    communication: float  # g1 share (0 when the pair is not in the topology)
+    close: float  # grid points closer than d_safe + margin
+    shortfall: float  # Σ (d_safe + margin − d) over them [m]
+    min_separation: float  # [m]
+
+
+def pair_terms(s: FleetSettings, rel: np.ndarray, communicates: bool) -> PairTerms:
+    """The terms of one pair from its relative positions ``rel`` (K, 3) on the time grid.
+
+    Separation uses each step's closest approach (:func:`closest_approach`); communication
+    the distance at the grid times.
+    """
+    d = closest_approach(rel)
+    hard = s.d_safe + s.separation_margin
+    g1 = 0.0
+    if communicates:
+        g1 = float(np.maximum(np.linalg.norm(rel, axis=-1) - s.d_com, 0.0).sum())
+    return PairTerms(
+        separation=float((np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2),
+        communication=g1,
+        close=float((d < hard).sum()),
+        shortfall=float(np.maximum(hard - d, 0.0).sum()),
+        min_separation=float(d.min()),
+    )
 
 
 def closest_approach(rel: np.ndarray) -> np.ndarray:
@@ -253,28 +310,17 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     close = np.zeros(n_p)
     shortfall = np.zeros(n_p)
     if n_m > 1:
-        k = s.time_samples
+        linked = {(int(i), int(j)) for i, j in s.pairs}
         for p in range(n_p):
-            grid = np.linspace(0.0, arrival[p].max(), k)
-            pos = np.stack(
-                [
-                    np.stack(
-                        [np.interp(grid, t_node[p, m], paths[p, m, :, c]) for c in range(3)], -1
-                    )
-                    for m in range(n_m)
-                ]
-            )  # (M, K, 3); np.interp holds the goal after arrival
+            pos = fleet_on_time_grid(paths[p], t_node[p], s.time_samples)
             for i in range(n_m):
                 for j in range(i + 1, n_m):
-                    d = closest_approach(pos[i] - pos[j])
-                    separation[p] += (np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2
-                    min_sep[p] = min(min_sep[p], d.min())
-                    hard = s.d_safe + s.separation_margin
-                    close[p] += (d < hard).sum()
-                    shortfall[p] += np.maximum(hard - d, 0.0).sum()
-            for i, j in s.pairs:
-                d_grid = np.linalg.norm(pos[i] - pos[j], axis=-1)
-                communication[p] += np.maximum(d_grid - s.d_com, 0.0).sum()
+                    pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked)
+                    separation[p] += pt.separation
+                    communication[p] += pt.communication
+                    close[p] += pt.close
+                    shortfall[p] += pt.shortfall
+                    min_sep[p] = min(min_sep[p], pt.min_separation)
 
     return FleetTerms(
         length=seg_len.sum(-1),

@@ -18,29 +18,15 @@ from auvfleet.environment.environment import Environment
 from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
-    closest_approach,
+    fleet_on_time_grid,
+    pair_terms,
     total_fitness,
+    weighted_parts,
 )
 from auvfleet.planning.optimizers import OptimizeResult, get_optimizer, optimizer_parameters
 from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ValidationReport, validate_fleet
-
-#: Metric names of ``plan.json``'s ``metrics`` and ``per_auv`` blocks.
-METRIC_NAMES = (
-    "path_length",
-    "energy",
-    "smoothness",
-    "threat_penalty",
-    "separation",
-    "communication",
-    "timeliness",
-    "total_fitness",
-    "min_clearance",
-    "min_altitude",
-    "min_separation",
-    "arrival_times",
-)
 
 
 @dataclass
@@ -123,19 +109,19 @@ def fleet_breakdown(
     fleet_total = float(total_fitness(terms, s, 1.0)[0])
     per: dict[str, dict[str, Any]] = {}
     pair_sep, pair_com, min_sep, pair_hard = _pair_terms_by_auv(s, paths[0], t_node[0])
-    factor = s.penalty_factor(1.0)
+    base, penalty = weighted_parts(
+        s,
+        terms.length[0],
+        terms.energy[0],
+        terms.smoothness[0],
+        terms.threat[0],
+        pair_sep,
+        terms.timeliness[0] + pair_com,
+        terms.violations[0] + terms.violation_depth[0] + pair_hard,
+    )
+    own_total = base + s.penalty_factor(1.0) * penalty
     for m, name in enumerate(problem.names):
-        own = (
-            s.w_length * terms.length[0, m]
-            + s.w_energy * terms.energy[0, m]
-            + s.w_smoothness * terms.smoothness[0, m]
-            + s.w_threat * terms.threat[0, m]
-            + s.w_separation * pair_sep[m]
-            + s.mu_soft * factor * (terms.timeliness[0, m] + pair_com[m])
-            + s.mu_violation
-            * factor
-            * (terms.violations[0, m] + terms.violation_depth[0, m] + pair_hard[m])
-        )
+        own = own_total[m]
         per[name] = {
             "path_length": float(terms.length[0, m]),
             "energy": float(terms.energy[0, m]),
@@ -183,27 +169,16 @@ def _pair_terms_by_auv(s: FleetSettings, paths: np.ndarray, t_node: np.ndarray):
     hard = np.zeros(n_m)
     if n_m < 2:
         return sep, com, closest, hard
-    grid = np.linspace(0.0, t_node.max(), s.time_samples)
-    pos = np.stack(
-        [
-            np.stack([np.interp(grid, t_node[m], paths[m, :, c]) for c in range(3)], -1)
-            for m in range(n_m)
-        ]
-    )
-    comm = {(int(i), int(j)) for i, j in s.pairs}
+    pos = fleet_on_time_grid(paths, t_node, s.time_samples)
+    linked = {(int(i), int(j)) for i, j in s.pairs}
     for i in range(n_m):
         for j in range(i + 1, n_m):
-            d_grid = np.linalg.norm(pos[i] - pos[j], axis=-1)
-            d = closest_approach(pos[i] - pos[j])
-            f2 = (np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2
-            g1 = np.maximum(d_grid - s.d_com, 0.0).sum() if (i, j) in comm else 0.0
-            hard_d = s.d_safe + s.separation_margin
-            too_close = (d < hard_d).sum() + np.maximum(hard_d - d, 0.0).sum()
+            pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked)
             for k in (i, j):
-                sep[k] += 0.5 * f2
-                com[k] += 0.5 * g1
-                hard[k] += 0.5 * too_close
-                closest[k] = min(closest[k], float(d.min()))
+                sep[k] += 0.5 * pt.separation
+                com[k] += 0.5 * pt.communication
+                hard[k] += 0.5 * (pt.close + pt.shortfall)
+                closest[k] = min(closest[k], pt.min_separation)
     return sep, com, closest, hard
 
 
