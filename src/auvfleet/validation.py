@@ -11,15 +11,17 @@ geometry of the environment:
 - ``inside_solid``: its signed clearance to a static solid is negative;
 - ``current_infeasible``: on a segment, the current leaves no positive ground speed
   along the path at the AUV's cruise speed;
-- ``separation``: two AUVs are closer than ``d_safe`` at the same time.
+- ``separation``: two AUVs are closer than ``d_safe`` at the same time;
+- ``dynamic_obstacle`` (time-stamped tracks only, when the moving obstacles' track is
+  given as :class:`ObstacleTracks`): an AUV is inside a moving sphere at the same time.
 
 It deliberately shares no code with the planner's objective terms
 (:mod:`auvfleet.planning`): it uses only the environment's queries, numpy and scipy, so a
 bug in the planner's vectorised objectives cannot hide itself here.
 
 Each maximal run of consecutive violating samples of one kind and one subject (the same
-solid, the same pair of AUVs) becomes ONE :class:`Violation`, located at its worst sample
-and carrying the run's length in ``count``.
+solid, the same pair of AUVs, the same AUV and moving obstacle) becomes ONE
+:class:`Violation`, located at its worst sample and carrying the run's length in ``count``.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from scipy.interpolate import CubicSpline
 
 __all__ = [
     "KINDS",
+    "ObstacleTracks",
     "PathTiming",
     "ValidationReport",
     "Violation",
@@ -49,7 +52,14 @@ __all__ = [
 ]
 
 #: The kinds of hard violation the validator reports.
-KINDS = ("below_seabed", "inside_solid", "outside_domain", "current_infeasible", "separation")
+KINDS = (
+    "below_seabed",
+    "inside_solid",
+    "outside_domain",
+    "current_infeasible",
+    "separation",
+    "dynamic_obstacle",
+)
 
 # Points of the fine grid per spline interval used to estimate the arc length.
 _FINE_PER_INTERVAL = 64
@@ -62,6 +72,10 @@ _MAX_REFINE = 30
 # Fixed-point iterations of the timing sweep, and its tolerance relative to the time scale.
 _MAX_TIMING_ITER = 100
 _TIMING_RTOL = 1e-10
+# Checked times of the moving-obstacle check closer than this (relative to the time scale)
+# with positions closer than _SAME_PLACE [m] are merged into one.
+_SAME_TIME = 1e-12
+_SAME_PLACE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -77,13 +91,16 @@ class Violation:
     t : float
         Time of the worst sample [s] from the start of the mission.
     position : tuple of float
-        (x, y, z) of the worst sample [m]; for ``separation``, the position of ``auv``.
+        (x, y, z) of the worst sample [m]; for ``separation`` and ``dynamic_obstacle``,
+        the position of ``auv`` at the closest approach.
     detail : str
         What is wrong there, e.g. ``"inside cylinder 'sonar-1' by 2.31 m"``.
     other : str or None
-        For ``separation``, the other AUV's name; otherwise None.
+        For ``separation``, the other AUV's name; for ``dynamic_obstacle``, the moving
+        obstacle's name; otherwise None.
     count : int
-        Number of samples (for ``separation``, time steps) in the run.
+        Number of samples (for ``separation`` and ``dynamic_obstacle``, time steps) in
+        the run.
     """
 
     auv: str
@@ -129,7 +146,12 @@ class ValidationReport:
     per_auv : dict of str to dict
         Per AUV: ``min_clearance``, ``min_altitude``, ``length`` [m], ``arrival_time`` [s].
     time_step : float
-        Step of the common time grid used for separation [s].
+        Step of the common time grid used for separation [s]; the moving-obstacle check
+        uses steps no longer than this too.
+    min_obstacle_distance : float
+        Least distance from any AUV to any moving obstacle's surface (centre distance −
+        radius, negative inside) over the checked times [m]; ``inf`` when no moving
+        obstacles were given or none overlaps an AUV's track in time.
     """
 
     feasible: bool
@@ -141,6 +163,7 @@ class ValidationReport:
     min_separation: float
     per_auv: dict[str, dict[str, float]] = field(default_factory=dict)
     time_step: float = math.nan
+    min_obstacle_distance: float = math.inf
 
     def counts(self) -> dict[str, int]:
         """Number of violations of each kind that occurs."""
@@ -160,7 +183,12 @@ class ValidationReport:
         lines = [
             f"{head}; samples <= {self.sample_spacing:.2f} m, time step {self.time_step:.3g} s",
             f"  min clearance {_fmt_m(self.min_clearance)}, min altitude "
-            f"{_fmt_m(self.min_altitude)}, min separation {_fmt_m(self.min_separation)}",
+            f"{_fmt_m(self.min_altitude)}, min separation {_fmt_m(self.min_separation)}"
+            + (
+                f", min moving-obstacle distance {_fmt_m(self.min_obstacle_distance)}"
+                if not math.isinf(self.min_obstacle_distance)
+                else ""
+            ),
         ]
         for v in self.violations[:max_listed]:
             x, y, z = v.position
@@ -175,6 +203,90 @@ class ValidationReport:
 
 def _fmt_m(value: float) -> str:
     return "none" if math.isinf(value) else f"{value:.2f} m"
+
+
+@dataclass(frozen=True)
+class ObstacleTracks:
+    """The track of moving obstacles (spheres) to check time-stamped AUV tracks against.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Time stamps [s], non-decreasing, on the AUV tracks' clock. Between two stamps each
+        centre moves linearly; outside [t[0], t[-1]] the obstacles are not checked.
+    positions : ndarray, shape (T, N, 3)
+        Centres of the N spheres at each time stamp [m].
+    radii : ndarray, shape (N,)
+        Sphere radii [m], positive.
+    names : tuple of str, length N
+        Unique obstacle names; a violation names its obstacle in ``Violation.other``.
+
+    The inputs are converted (float arrays, a tuple of str) and checked on construction;
+    a bad one raises ValueError naming it, e.g. ``obstacles.radii``.
+    """
+
+    t: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    radii: NDArray[np.float64]
+    names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        t = np.array(self.t, dtype=np.float64)  # a copy, made read-only
+        positions = np.array(self.positions, dtype=np.float64)  # a copy, made read-only
+        radii = np.array(self.radii, dtype=np.float64)  # a copy, made read-only
+        names = self.names
+        if isinstance(names, str) or not isinstance(names, Sequence | np.ndarray):
+            raise ValueError(f"obstacles.names must be a sequence of str, got {names!r}")
+        names = tuple(str(name) for name in names)
+        if t.ndim != 1 or t.size == 0:
+            raise ValueError(f"obstacles.t must have shape (T,) with T >= 1, got {t.shape}")
+        if positions.ndim != 3 or positions.shape[0] != t.size or positions.shape[2] != 3:
+            raise ValueError(
+                f"obstacles.positions must have shape (T, N, 3) with T = len(obstacles.t) = "
+                f"{t.size}, got {positions.shape}"
+            )
+        n = positions.shape[1]
+        if len(names) != n:
+            raise ValueError(
+                f"obstacles.names must have N = {n} names (one per obstacle in "
+                f"obstacles.positions), got {len(names)}"
+            )
+        if radii.shape != (n,):
+            raise ValueError(f"obstacles.radii must have shape (N,) = ({n},), got {radii.shape}")
+        if len(set(names)) != n:
+            raise ValueError(f"obstacles.names must be unique, got {list(names)}")
+        if not np.all(np.isfinite(t)):
+            raise ValueError("obstacles.t must be finite")
+        if np.any(np.diff(t) < 0.0):
+            raise ValueError("obstacles.t must be non-decreasing")
+        if not np.all(np.isfinite(positions)):
+            raise ValueError("obstacles.positions must be finite")
+        if not np.all(np.isfinite(radii) & (radii > 0.0)):
+            raise ValueError(f"obstacles.radii must be positive and finite, got {radii.tolist()}")
+        for key, value in (("t", t), ("positions", positions), ("radii", radii)):
+            value.flags.writeable = False
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "names", names)
+
+
+def _as_obstacle_tracks(obstacles: Any) -> ObstacleTracks:
+    """An :class:`ObstacleTracks` from itself, a 4-tuple or an object with its attributes."""
+    if isinstance(obstacles, ObstacleTracks):
+        return obstacles
+    if isinstance(obstacles, tuple | list):
+        if len(obstacles) != 4:
+            raise ValueError(
+                f"obstacles must be (t, positions, radii, names), got {len(obstacles)} items"
+            )
+        return ObstacleTracks(*obstacles)
+    try:
+        fields = [getattr(obstacles, key) for key in ("t", "positions", "radii", "names")]
+    except AttributeError as exc:
+        raise ValueError(
+            "obstacles must be ObstacleTracks, a (t, positions, radii, names) tuple or an "
+            f"object with those attributes, got {type(obstacles).__name__}"
+        ) from exc
+    return ObstacleTracks(*fields)
 
 
 # --- the path model (SPEC §2) ---------------------------------------------------------------
@@ -436,9 +548,9 @@ class _Flags:
     describe: Callable[[int], str]
 
 
-# A check looks at one track and reports flags. A "dynamic_obstacle" check is one more
-# function of this shape (closing over the obstacles' track and radii) added to the tuple
-# below, plus its name in KINDS.
+# A check looks at one track and reports flags, one per sample. Moving obstacles are not
+# checked this way: their check (``_dynamic_obstacles``) looks at the closest approach
+# within each time step, like separation, so it is applied in ``_report``.
 _Check = Callable[[Any, _Track], _Flags]
 
 
@@ -603,6 +715,130 @@ def _time_grid(t0: float, t1: float, step: float) -> NDArray[np.float64]:
     return t0 + step * np.arange(n + 1)
 
 
+# --- moving obstacles ---------------------------------------------------------------------------
+
+
+def _lerp(tq: NDArray, t: NDArray, values: NDArray, *, last: bool) -> NDArray:
+    """``values`` (K, ...) at times ``tq``, linear in time between the non-decreasing ``t``.
+
+    ``tq`` must lie in [t[0], t[-1]]. At a repeated time stamp (a jump) the last of its
+    values is taken when ``last``, else the first.
+    """
+    if t.size == 1:
+        return np.repeat(values[:1], tq.size, axis=0)
+    side = "right" if last else "left"
+    i = np.clip(np.searchsorted(t, tq, side=side) - 1, 0, t.size - 2)
+    dt = t[i + 1] - t[i]
+    out = np.full(tq.shape, 1.0 if last else 0.0)
+    frac = np.divide(tq - t[i], dt, out=out, where=dt > 0.0)
+    frac = np.clip(frac, 0.0, 1.0).reshape((-1,) + (1,) * (values.ndim - 1))
+    return values[i] + frac * (values[i + 1] - values[i])
+
+
+def _common_times(
+    track: _Track, obstacles: ObstacleTracks, lo: float, hi: float, step: float
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Checked times in [lo, hi], with the AUV's and every obstacle's position at each.
+
+    The times are the AUV's samples, the obstacles' time stamps and a uniform grid of
+    ``step``, so that both move linearly between consecutive times, and no two are more
+    than ``step`` apart. A sample or stamp keeps its own position exactly. At one time,
+    grid times come first, then the AUV's samples (the obstacles as they arrive there),
+    then the obstacles' stamps (the AUV as it leaves): a jump (a repeated time stamp) of
+    either is then one zero-length step, checked as swept like any other.
+    """
+    mine = (track.t >= lo) & (track.t <= hi)
+    t_auv, p_auv = track.t[mine], track.points[mine]
+    theirs = (obstacles.t >= lo) & (obstacles.t <= hi)
+    t_obs, p_obs = obstacles.t[theirs], obstacles.positions[theirs]
+    grid = np.unique(np.r_[np.minimum(_time_grid(lo, hi, step), hi), hi])
+    times = np.concatenate([grid, t_auv, t_obs])
+    group = np.repeat([0, 1, 2], [grid.size, t_auv.size, t_obs.size])
+    auv = np.concatenate(
+        [
+            _lerp(grid, track.t, track.points, last=False),
+            p_auv,
+            _lerp(t_obs, track.t, track.points, last=True),
+        ]
+    )
+    obs = np.concatenate(
+        [
+            _lerp(grid, obstacles.t, obstacles.positions, last=False),
+            _lerp(t_auv, obstacles.t, obstacles.positions, last=False),
+            p_obs,
+        ]
+    )
+    order = np.lexsort((group, times))
+    times, auv, obs = times[order], auv[order], obs[order]
+    # The same time from two sources (a grid time on a sample, a stamp on a sample) is one
+    # checked time, unless a track jumps there.
+    same = (np.diff(times) <= _SAME_TIME * max(1.0, abs(hi))) & (
+        np.all(np.abs(np.diff(auv, axis=0)) <= _SAME_PLACE, axis=1)
+        & np.all(np.abs(np.diff(obs, axis=0)) <= _SAME_PLACE, axis=(1, 2))
+    )
+    keep = np.r_[True, ~same]
+    return times[keep], auv[keep], obs[keep]
+
+
+def _dynamic_obstacles(
+    tracks: Sequence[_Track], obstacles: ObstacleTracks, step: float
+) -> tuple[list[Violation], float]:
+    """AUVs inside a moving sphere, and the least distance from an AUV to a sphere's surface.
+
+    Each AUV is checked over the part of its own track's time span that the obstacles'
+    track covers. Between consecutive checked times both move linearly, so the closest
+    approach of their relative motion is found in closed form, as for separation; a step
+    is violating when it comes closer than the radius. This catches a pass between two
+    samples, however fast.
+    """
+    violations: list[Violation] = []
+    least = math.inf
+    n = len(obstacles.names)
+    if n == 0:
+        return violations, least
+    for tr in tracks:
+        lo = max(float(tr.t[0]), float(obstacles.t[0]))
+        hi = min(float(tr.t[-1]), float(obstacles.t[-1]))
+        if lo > hi:
+            continue
+        times, auv, obs = _common_times(tr, obstacles, lo, hi, step)
+        rel = auv[:, None, :] - obs  # (M, N, 3)
+        if times.size == 1:
+            s = np.zeros((1, n))
+            closest = np.linalg.norm(rel, axis=2)
+            dt, d_auv, d_obs = np.zeros(1), np.zeros((1, 3)), np.zeros((1, n, 3))
+        else:
+            a, b = rel[:-1], np.diff(rel, axis=0)
+            bb = np.sum(b * b, axis=2)
+            s = np.clip(-np.sum(a * b, axis=2) / np.where(bb > 0, bb, 1.0), 0.0, 1.0) * (bb > 0)
+            closest = np.linalg.norm(a + s[:, :, None] * b, axis=2)
+            dt, d_auv, d_obs = np.diff(times), np.diff(auv, axis=0), np.diff(obs, axis=0)
+        gap = closest - obstacles.radii  # (M-1, N), negative inside
+        least = min(least, float(np.min(gap)))
+        for k, name in enumerate(obstacles.names):
+            worst, count = _runs(gap[:, k] < 0.0, gap[:, k])
+            for i, runs in zip(worst, count, strict=True):
+                f = s[i, k]
+                p = auv[i] + f * d_auv[i]
+                c = obs[i, k] + f * d_obs[i, k]
+                violations.append(
+                    Violation(
+                        auv=tr.name,
+                        kind="dynamic_obstacle",
+                        t=float(times[i] + f * dt[i]),
+                        position=tuple(float(v) for v in p),
+                        detail=(
+                            f"inside moving obstacle {name!r} by {-gap[i, k]:.2f} m "
+                            f"(radius {obstacles.radii[k]:g} m, centre at "
+                            f"({c[0]:.1f}, {c[1]:.1f}, {c[2]:.1f}))"
+                        ),
+                        other=name,
+                        count=int(runs),
+                    )
+                )
+    return violations, least
+
+
 # --- the public validators --------------------------------------------------------------------
 
 
@@ -624,11 +860,15 @@ def _report(
     grid: NDArray,
     d_safe: float,
     time_step: float,
+    obstacles: ObstacleTracks | None = None,
 ) -> ValidationReport:
     names = [tr.name for tr in tracks]
     positions = np.stack([_positions_on_grid(grid, tr.t, tr.points) for tr in tracks])
     sep, min_sep = _separation(names, grid, positions, d_safe)
-    violations = sorted(violations + sep, key=lambda v: (v.t, v.auv, KINDS.index(v.kind)))
+    hits, min_obs = [], math.inf
+    if obstacles is not None:
+        hits, min_obs = _dynamic_obstacles(tracks, obstacles, time_step)
+    violations = sorted(violations + sep + hits, key=lambda v: (v.t, v.auv, KINDS.index(v.kind)))
     per_auv = {}
     spacing = 0.0
     for tr in tracks:
@@ -650,6 +890,7 @@ def _report(
         min_separation=min_sep,
         per_auv=per_auv,
         time_step=float(time_step),
+        min_obstacle_distance=min_obs,
     )
 
 
@@ -763,6 +1004,7 @@ def validate_trajectories(
     *,
     max_spacing: float = 0.5,
     time_step: float | None = None,
+    obstacles: ObstacleTracks | tuple | Any | None = None,
 ) -> ValidationReport:
     """Check already time-stamped tracks (e.g. executed trajectories) against the scene.
 
@@ -781,6 +1023,12 @@ def validate_trajectories(
     time_step : float, optional
         Step of the common time grid for separation [s]; by default ``max_spacing`` over
         the fastest speed on any track segment.
+    obstacles : ObstacleTracks or (t, positions, radii, names), optional
+        The moving obstacles' track: times (T,) [s], non-decreasing, centres (T, N, 3)
+        [m], radii (N,) [m] and unique names (N,); any object with these four attributes
+        is accepted too. When given, ``dynamic_obstacle`` violations are reported and
+        ``min_obstacle_distance`` is set. A bad one raises ValueError naming the field,
+        e.g. ``obstacles.radii``.
 
     Returns
     -------
@@ -793,11 +1041,20 @@ def validate_trajectories(
     since an executed track already is what the vehicle made good in the current. On the
     common time grid, from the earliest first to the latest last time stamp, a track is
     held at its first position before it starts and at its last after it ends.
+
+    Moving obstacles are spheres; the AUV is a point, inside when closer to the centre than
+    the radius. Each AUV is checked only while both its track and the obstacles' track
+    run (neither is extrapolated or held). The checked times are the densified track's
+    samples, the obstacles' time stamps and a grid of ``time_step``; between two of them
+    both move linearly and the closest approach is found in closed form, so a pass between
+    samples is not missed. ``count`` is then the number of such time steps in the run, and
+    ``t`` and ``position`` are those of the closest approach.
     """
     n = len(trajectories)
     if n == 0:
         raise ValueError("no trajectories to validate")
     _check_common(names, n, d_safe, max_spacing)
+    spheres = None if obstacles is None else _as_obstacle_tracks(obstacles)
     tracks: list[_Track] = []
     violations: list[Violation] = []
     arrival: dict[str, float] = {}
@@ -826,4 +1083,5 @@ def validate_trajectories(
     step = _time_step(time_step, max_spacing, fastest)
     start = min(float(tr.t[0]) for tr in tracks)
     end = max(float(tr.t[-1]) for tr in tracks)
-    return _report(tracks, violations, arrival, _time_grid(start, end, step), d_safe, step)
+    grid = _time_grid(start, end, step)
+    return _report(tracks, violations, arrival, grid, d_safe, step, obstacles=spheres)
