@@ -6,6 +6,7 @@ and a one-line message naming the field path and the problem.
 
 from __future__ import annotations
 
+import itertools
 import tomllib
 
 import numpy as np
@@ -38,6 +39,79 @@ def test_builtin_names_listed(capsys):
     out = capsys.readouterr().out
     for name in BUILTIN_SCENARIOS:
         assert out.startswith(name) or f"\n{name}" in out
+
+
+def test_builtin_scenarios_are_default_and_stress(capsys):
+    assert BUILTIN_SCENARIOS == ("default", "stress")
+    assert main(["scenario", "list"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines() if line]
+    assert names == ["default", "stress"]
+    assert main(["scenario", "validate", "stress"]) == 0
+    assert capsys.readouterr().out.strip() == "ok"
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    """Whether the xy segments p1–p2 and q1–q2 cross (properly, not just touch)."""
+
+    def orient(a, b, c) -> float:
+        return np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+
+    return (
+        orient(p1, p2, q1) * orient(p1, p2, q2) < 0 and orient(q1, q2, p1) * orient(q1, q2, p2) < 0
+    )
+
+
+def test_stress_scenario_stresses_the_default():
+    from auvfleet.environment.build import build_terrain
+
+    loaded = load_scenario("stress")
+    s, d = loaded.scenario, load_scenario("default").scenario
+    assert loaded.source == "builtin:stress" and s.name == "stress"
+    # The default's scene: the same box, seabed and solids; three AUVs.
+    assert (s.domain, s.terrain, s.seamounts) == (d.domain, d.terrain, d.seamounts)
+    assert (s.cylinders, s.cuboids, s.seed) == (d.cylinders, d.cuboids, d.seed)
+    assert len(s.auvs) == 3
+
+    # Currents twice the default's, layer by layer and vortex by vortex.
+    assert len(s.current.layers) == len(d.current.layers)
+    for mine, theirs in zip(s.current.layers, d.current.layers, strict=True):
+        assert mine.z == theirs.z
+        np.testing.assert_allclose(mine.background, 2.0 * np.asarray(theirs.background))
+    assert len(s.current.vortices) == len(d.current.vortices)
+    for mine, theirs in zip(s.current.vortices, d.current.vortices, strict=True):
+        assert mine.circulation == pytest.approx(2.0 * theirs.circulation)
+        assert (mine.center, mine.core_radius, mine.layers) == (
+            theirs.center,
+            theirs.core_radius,
+            theirs.layers,
+        )
+
+    # At least ten moving obstacles, starting in the water and clear of the AUVs' starts,
+    # each with a waypoint cycle crossing some AUV's straight route.
+    obstacles = s.dynamic.obstacles
+    assert len(obstacles) >= 10
+    terrain = build_terrain(s)
+    starts = np.array([a.start for a in s.auvs])
+    routes = [(np.array(a.start[:2]), np.array(a.goal[:2])) for a in s.auvs]
+    for o in obstacles:
+        p = np.array(o.start)
+        radius = o.radius or s.dynamic.radius
+        assert p[2] > float(terrain.height(p)) + radius + s.dynamic.terrain_margin, o.name
+        assert p[2] + radius <= s.domain.z[1], o.name
+        assert np.min(np.linalg.norm(starts - p, axis=1)) >= 15.0, o.name
+        cycle = np.array([o.start, *o.waypoints, o.waypoints[0]])[:, :2]
+        assert any(
+            _segments_cross(a, b, c, e) for a, b in routes for c, e in itertools.pairwise(cycle)
+        ), f"{o.name}: its cycle crosses no AUV route"
+
+    # Two AUVs whose straight start → goal segments cross in the xy plane.
+    crossing = [
+        (s.auvs[i].name, s.auvs[j].name)
+        for i in range(3)
+        for j in range(i)
+        if _segments_cross(*routes[i], *routes[j])
+    ]
+    assert crossing, "no two AUV routes cross"
 
 
 def test_printed_default_round_trips(capsys, write_scenario):

@@ -20,7 +20,7 @@ from pydantic import ValidationError
 from auvfleet.scenario.model import Scenario
 
 #: Names of the scenarios shipped with the package (``data/<name>.toml``).
-BUILTIN_SCENARIOS = ("default",)
+BUILTIN_SCENARIOS = ("default", "stress")
 
 
 class ScenarioError(ValueError):
