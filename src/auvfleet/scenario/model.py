@@ -328,6 +328,34 @@ class Mission(_Section):
     """J_max [m/s³]."""
     prediction_blend: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.7
     """α of the prediction–correction blend."""
+    max_duration: PositiveFloat | None = None
+    """Simulated time after which the mission stops [s]; None: 3 × the latest planned
+    arrival + 60 s."""
+    goal_tolerance: PositiveFloat = 2.0
+    """An AUV within this distance of its goal has arrived [m]."""
+    segment_spacing: PositiveFloat = 15.0
+    """Base spacing of the segmentation points along a global path [m]."""
+    segment_alpha: NonNegativeFloat = 0.5
+    """α of λ_k = 1 − ‖c‖/c_max + α·ρ_obs/ρ_max."""
+    replan_deviation: PositiveFloat = 12.0
+    """Distance from the path in force beyond which the remainder is re-planned [m]."""
+    stuck_time: PositiveFloat = 20.0
+    """Re-plan when an AUV has made no progress along its path for this long [s]."""
+    replan_particles: PositiveInt = 40
+    replan_iterations: PositiveInt = 40
+    max_replans: Annotated[int, Strict(), Field(ge=0)] = 10
+    """Re-plans allowed per AUV and mission."""
+    sensor_noise: Annotated[tuple[NonNegativeFloat, NonNegativeFloat], Strict(False)] = (
+        0.1,
+        0.05,
+    )
+    """Standard deviations of observed obstacle position [m] and velocity [m/s]."""
+    arima_refit: PositiveInt = 40
+    """Steps between ARIMA refits of an obstacle's velocity series."""
+    separation_eta: NonNegativeFloat = 0.5
+    """η of the smoothing check ‖Q_i − Q_j‖ ≥ d_safe + η·‖v_rel‖ [s]."""
+    deviation_marker: PositiveFloat = 3.0
+    """Executed points farther than this from the global path are marked [m]."""
 
 
 class Scenario(_Section):

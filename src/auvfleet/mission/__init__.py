@@ -1,0 +1,1 @@
+"""The fleet mission: vehicle model, improved DWA, prediction, cooperation, simulation."""

@@ -1,0 +1,140 @@
+"""Compiled rollout of DWA candidates with their static clearances.
+
+Why by hand: every AUV and step rolls ~150 candidates over T_p = 10 steps, each step
+needing the current at the vehicle, the clearance to every solid and the seabed height.
+In numpy that is a dozen small array passes plus two current lookups (first pass, then
+along it) — about 0.5 ms of Python overhead per decision. One compiled loop integrates
+each candidate exactly as the simulator moves the vehicle (current looked up at the
+start of each step, mid-step heading) and keeps the least clearance, altitude and
+distance to the domain's faces on the way.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+
+import numba
+import numpy as np
+
+from auvfleet.environment._grid import _bilinear_at
+from auvfleet.environment.currents import as_gridded, current_at
+from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
+
+__all__ = ["environment_arrays", "rollout_kernel"]
+
+_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def environment_arrays(env) -> tuple:
+    """What :func:`rollout_kernel` reads of ``env``, prepared once per environment."""
+    arrays = _CACHE.get(env)
+    if arrays is None:
+        terrain = env.terrain
+        tgeom = np.array(
+            [
+                terrain.x[0],
+                (terrain.x.size - 1) / (terrain.x[-1] - terrain.x[0]),
+                terrain.y[0],
+                (terrain.y.size - 1) / (terrain.y[-1] - terrain.y[0]),
+            ]
+        )
+        arrays = (
+            np.ascontiguousarray(terrain.heights),
+            tgeom,
+            env.obstacles._cyl,
+            env.obstacles._cub,
+            *as_gridded(env.current_field).kernel_arrays(),
+        )
+        _CACHE[env] = arrays
+    return arrays
+
+
+@numba.njit(cache=True)
+def rollout_kernel(
+    p0,  # (3,)
+    psi0,
+    u0,  # (3,) controls in force
+    targets,  # (C, 3)
+    rates,  # (3,) largest change of (v, ω, w) per step
+    dt,
+    t0,
+    box,  # (6,) x_min, x_max, y_min, y_max, z_min, z_top
+    heights,
+    tgeom,
+    cyl,
+    cub,
+    cgeom,
+    czs,
+    cts,
+    cuv,
+    pos,  # out (C, T, 3)
+    head,  # out (C, T)
+    ctrl,  # out (C, T, 3)
+    least,  # out (C, 3): clearance to solids, altitude, distance inside the box
+):  # pragma: no cover - jit
+    n_c = targets.shape[0]
+    steps = pos.shape[1]
+    ncyl = cyl.shape[0]
+    ncub = cub.shape[0]
+    for c in range(n_c):
+        x = p0[0]
+        y = p0[1]
+        z = p0[2]
+        psi = psi0
+        v = u0[0]
+        om = u0[1]
+        w = u0[2]
+        min_clear = np.inf
+        min_alt = np.inf
+        min_box = np.inf
+        for k in range(steps):
+            # Towards the target at the acceleration limits, then held.
+            v += min(max(targets[c, 0] - v, -rates[0]), rates[0])
+            om += min(max(targets[c, 1] - om, -rates[1]), rates[1])
+            w += min(max(targets[c, 2] - w, -rates[2]), rates[2])
+            cu, cv = current_at(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
+            mid = psi + 0.5 * om * dt
+            x += (v * math.cos(mid) + cu) * dt
+            y += (v * math.sin(mid) + cv) * dt
+            z += w * dt
+            psi += om * dt
+            pos[c, k, 0] = x
+            pos[c, k, 1] = y
+            pos[c, k, 2] = z
+            head[c, k] = psi
+            ctrl[c, k, 0] = v
+            ctrl[c, k, 1] = om
+            ctrl[c, k, 2] = w
+            alt = z - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], x, y)
+            min_alt = min(min_alt, alt)
+            for j in range(ncyl):
+                d = _cylinder_sdf(x, y, z, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3])
+                min_clear = min(min_clear, d)
+            for j in range(ncub):
+                d = _cuboid_sdf(x, y, z, cub[j, 0], cub[j, 1], cub[j, 2], cub[j, 3], cub[j, 4])
+                min_clear = min(min_clear, d)
+            inside = min(
+                min(x - box[0], box[1] - x),
+                min(min(y - box[2], box[3] - y), min(z - box[4], box[5] - z)),
+            )
+            min_box = min(min_box, inside)
+        least[c, 0] = min_clear
+        least[c, 1] = min_alt
+        least[c, 2] = min_box
+
+
+@numba.njit(cache=True)
+def static_at(p, heights, tgeom, cyl, cub, cgeom, czs, cts, cuv):  # pragma: no cover - jit
+    """(clearance to the solids, altitude above the seabed) [m] at one point ``p`` (3,).
+
+    Takes the same arrays as :func:`rollout_kernel` (the current's are unused)."""
+    x, y, z = p[0], p[1], p[2]
+    clear = np.inf
+    for j in range(cyl.shape[0]):
+        clear = min(clear, _cylinder_sdf(x, y, z, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3]))
+    for j in range(cub.shape[0]):
+        d = _cuboid_sdf(x, y, z, cub[j, 0], cub[j, 1], cub[j, 2], cub[j, 3], cub[j, 4])
+        clear = min(clear, d)
+    alt = z - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], x, y)
+    return clear, alt

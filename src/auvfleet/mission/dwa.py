@@ -1,0 +1,574 @@
+"""Improved Dynamic Window Approach for one AUV (SPEC §5.1–§5.4).
+
+One call of :func:`dwa_step` samples the dynamic window, rolls every candidate out over
+the horizon at once (arrays of shape (C, T_p, 3), no loop over candidates), discards the
+inadmissible ones, scores the rest on the four normalised cost terms with the softmax
+time-varying weights (plus the collaborative cost when a neighbour is in the trigger band)
+and returns the best control — or, when nothing is admissible, the defined recovery
+(brake and climb), flagged so the caller logs it.
+
+Admissibility (hard, never traded against cost), for every rollout step:
+
+- inside the domain, at least ``surface_margin`` below the surface;
+- clearance to the static solids and altitude above the seabed at least
+  ``hard_clearance`` — or, for a vehicle already closer than that, not closer than now
+  (so it can always back out, and cannot creep in);
+- distance to every predicted moving obstacle's surface, less one standard deviation of
+  the prediction, at least the dynamic safety distance d = v·t_resp + δ_min of that
+  candidate (SPEC §5.3) — or not less than now;
+- distance to every neighbour's announced rollout at least d_safe, plus ``auv_margin``
+  for a neighbour with priority over this vehicle (this one yields) — or not less than now.
+
+The cooperative window (§5.4) is a further constraint for the yielding vehicle while a
+neighbour is in the trigger band d_safe < d < 2·d_safe; it is dropped (and reported) only
+when it would leave no admissible candidate.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from auvfleet.mission._kernels import environment_arrays, rollout_kernel, static_at
+from auvfleet.mission.vehicle import VehicleLimits, VehicleState, _wrap
+from auvfleet.planning.prediction import collision_probability
+
+__all__ = [
+    "DWAConfig",
+    "Decision",
+    "Hazards",
+    "Neighbour",
+    "cost_weights",
+    "dwa_step",
+    "dynamic_window",
+    "sample_controls",
+]
+
+
+@dataclass(frozen=True)
+class DWAConfig:
+    """Parameters of the local planner.
+
+    Attributes
+    ----------
+    samples : int
+        K, samples of (v, ω) per step (Table 1: 50).
+    horizon : int
+        T_p, rollout steps (Table 1: 10).
+    vertical_levels : int
+        Levels of the vertical speed w sampled with every (v, ω).
+    yaw_resolution : float
+        Δω_base [rad/s]; the resolution in force is Δω_base / (1 + ρ_obs/ρ_max).
+    weight_rates : tuple of 4 float
+        λ of the softmax weights of (goal, obstacle, smoothness, energy).
+    progress_scale : float
+        t̃ = mission progress × this scale (SPEC §5.2 decision).
+    k_speed, k_yaw : float
+        k1, k2 of C_energy = ∫ (k1 (v − V)² + k2 ω²) dt, V the cruise speed.
+    epsilon : float
+        ε of C_obs = 1 / (d_min + ε) [m].
+    influence_distance : float
+        d_min beyond which C_obs is zero; C_obs = max(0, 1/(d_min + ε) − 1/(d_infl + ε)) [m].
+    hard_clearance : float
+        Least clearance to solids and seabed [m].
+    surface_margin : float
+        Least depth below the surface [m].
+    auv_margin : float
+        Extra distance a yielding vehicle keeps beyond d_safe [m].
+    collab_weight : float
+        Weight of the normalised collaborative cost when it is active.
+    theta_safe : float
+        θ_safe at zero density [rad] (30°); scaled by 1 + ρ_obs/ρ_max.
+    collision_threshold : float
+        Collision probability above which the speed correction of §5.3 applies.
+    """
+
+    samples: int = 50
+    horizon: int = 10
+    vertical_levels: int = 3
+    yaw_resolution: float = 0.1
+    weight_rates: tuple[float, float, float, float] = (0.5, 1.0, 0.3, 0.7)
+    progress_scale: float = 5.0
+    k_speed: float = 1.0
+    k_yaw: float = 1.0
+    epsilon: float = 0.1
+    influence_distance: float = 10.0
+    hard_clearance: float = 1.0
+    surface_margin: float = 0.5
+    auv_margin: float = 1.0
+    collab_weight: float = 0.25
+    theta_safe: float = math.radians(30.0)
+    collision_threshold: float = 0.5
+
+
+@dataclass(frozen=True)
+class Safety:
+    """Fleet-wide distances [m] and the reserved response time [s]."""
+
+    d_safe: float
+    delta_min: float
+    t_resp: float
+
+
+@dataclass(frozen=True)
+class Hazards:
+    """Predicted moving obstacles over the horizon, shared by the fleet for one step.
+
+    Attributes
+    ----------
+    positions : ndarray, shape (T_p, N, 3)
+        Predicted centres [m]; NaN for an obstacle nobody observes.
+    std : ndarray, shape (T_p, N)
+        Standard deviation of each predicted centre, per axis [m].
+    radii : ndarray, shape (N,)
+        Sphere radii [m].
+    now : ndarray, shape (N, 3)
+        Last observed centres [m] (NaN where unobserved).
+    """
+
+    positions: np.ndarray
+    std: np.ndarray
+    radii: np.ndarray
+    now: np.ndarray
+
+    @classmethod
+    def none(cls, horizon: int) -> Hazards:
+        return cls(np.zeros((horizon, 0, 3)), np.zeros((horizon, 0)), np.zeros(0), np.zeros((0, 3)))
+
+
+@dataclass(frozen=True)
+class Neighbour:
+    """What a neighbour within d_com shares: its position, velocity and intended rollout.
+
+    ``holds`` is True when the neighbour has priority: this vehicle yields to it.
+    """
+
+    name: str
+    position: np.ndarray  # (3,)
+    velocity: np.ndarray  # (3,) over ground
+    intent: np.ndarray  # (T_p, 3)
+    holds: bool
+
+
+@dataclass
+class Decision:
+    """The outcome of one DWA step."""
+
+    control: np.ndarray  # (3,) v, ω, w
+    rollout: np.ndarray  # (T_p, 3)
+    admissible: int  # candidates that passed the hard constraints
+    candidates: int
+    recovery: bool = False
+    cooperative: bool = False  # a neighbour was in the trigger band
+    cooperation_relaxed: bool = False
+    speed_corrected: bool = False
+    collision_probability: float = 0.0
+    weights: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    d_safe_dynamic: float = 0.0
+
+
+def dynamic_window(state: VehicleState, limits: VehicleLimits, dt: float, steps: int = 1):
+    """Controls reachable within ``steps`` steps: (low (3,), high (3,)) of (v, ω, w).
+
+    With ``steps = 1`` this is the paper's dynamic window [v ± a_max·Δt] × [ω ± α_max·Δt]
+    × [w ± a_z·Δt] ∩ limits.
+    """
+    h = dt * steps
+    v, om, w = state.speed, state.yaw_rate, state.vertical_speed
+    lo = np.array(
+        [
+            max(0.0, v - limits.max_accel * h),
+            max(-limits.max_yaw_rate, om - limits.max_yaw_accel * h),
+            max(-limits.max_vertical_speed, w - limits.max_vertical_accel * h),
+        ]
+    )
+    hi = np.array(
+        [
+            min(limits.max_speed, v + limits.max_accel * h),
+            min(limits.max_yaw_rate, om + limits.max_yaw_accel * h),
+            min(limits.max_vertical_speed, w + limits.max_vertical_accel * h),
+        ]
+    )
+    return lo, np.maximum(hi, lo)
+
+
+def sample_controls(
+    lo, hi, samples: int, vertical_levels: int, yaw_step: float, extra_speeds=(), extra_yaw=()
+) -> np.ndarray:
+    """Candidate targets (C, 3): a (v, ω) grid of about ``samples`` points, ω spaced by
+    about ``yaw_step`` (at least 3 values), plus the given extra speeds and yaw rates
+    (e.g. the cruise speed, the controls in force) where they are inside the window,
+    times ``vertical_levels`` levels of w."""
+    width = hi[1] - lo[1]
+    n_om = int(np.clip(np.ceil(width / max(yaw_step, 1e-9) - 1e-9) + 1, 3, max(samples // 2, 3)))
+    n_v = max(2, samples // n_om)
+    v = set(np.linspace(lo[0], hi[0], n_v).tolist())
+    v.update(x for x in extra_speeds if lo[0] <= x <= hi[0])
+    om = set(np.linspace(lo[1], hi[1], n_om).tolist())
+    om.update(x for x in extra_yaw if lo[1] <= x <= hi[1])
+    w = (
+        np.linspace(lo[2], hi[2], vertical_levels)
+        if vertical_levels > 1
+        else [0.5 * (lo[2] + hi[2])]
+    )
+    grid = np.meshgrid(sorted(v), sorted(om), w, indexing="ij")
+    return np.stack([g.ravel() for g in grid], axis=1)
+
+
+def _norm(a: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis (np.linalg.norm costs more on small arrays)."""
+    return np.sqrt(np.einsum("...i,...i->...", a, a))
+
+
+def cost_weights(progress: float, rates: Sequence[float], scale: float) -> np.ndarray:
+    """w_j(t) = exp(−λ_j t̃) / Σ_k exp(−λ_k t̃) with t̃ = progress · scale (SPEC §5.2)."""
+    lam = np.asarray(rates, dtype=np.float64)
+    z = -lam * float(np.clip(progress, 0.0, 1.0)) * scale
+    e = np.exp(z - z.max())
+    return e / e.sum()
+
+
+def _normalise(c: np.ndarray, mask: np.ndarray, floor: float = 0.0) -> np.ndarray:
+    """Min–max over the candidates in ``mask``, the span no smaller than ``floor``.
+
+    The floor is a physical scale of the term: without it, min–max normalisation blows up
+    differences that do not matter (a turn of 0.01 rad per step would weigh as much as
+    the difference between heading for the goal and away from it).
+    """
+    sub = c[mask]
+    if sub.size == 0:
+        return np.zeros_like(c)
+    lo, hi = sub.min(), sub.max()
+    span = max(hi - lo, floor)
+    return (c - lo) / span if span > 1e-12 else np.zeros_like(c)
+
+
+@dataclass
+class _Rollouts:
+    targets: np.ndarray  # (C, 3)
+    controls: np.ndarray  # (C, T, 3) per step
+    positions: np.ndarray  # (C, T, 3)
+    headings: np.ndarray  # (C, T)
+    least: np.ndarray  # (C, 3) least clearance, altitude, distance inside the box [m]
+
+    @property
+    def first(self) -> np.ndarray:
+        """The control each candidate applies now (C, 3)."""
+        return self.controls[:, 0]
+
+
+def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps: int, cfg):
+    """Roll every target out (compiled: :func:`~auvfleet.mission._kernels.rollout_kernel`):
+    approached at the acceleration limits, integrated in the current as the simulator
+    moves the vehicle."""
+    targets = np.ascontiguousarray(targets, dtype=np.float64)
+    n = targets.shape[0]
+    rates = np.array([limits.max_accel, limits.max_yaw_accel, limits.max_vertical_accel]) * dt
+    b = env.bounds
+    top = max(b[2, 1] - cfg.surface_margin, state.position[2])
+    box = np.array([b[0, 0], b[0, 1], b[1, 0], b[1, 1], b[2, 0], top])
+    pos = np.empty((n, steps, 3))
+    head = np.empty((n, steps))
+    ctrl = np.empty((n, steps, 3))
+    least = np.empty((n, 3))
+    rollout_kernel(
+        np.asarray(state.position, dtype=np.float64),
+        float(state.heading),
+        state.controls,
+        targets,
+        rates,
+        float(dt),
+        float(t),
+        box,
+        *environment_arrays(env),
+        pos,
+        head,
+        ctrl,
+        least,
+    )
+    return _Rollouts(targets, ctrl, pos, head, least)
+
+
+@dataclass
+class _Slack:
+    """Per candidate: how far inside each hard constraint its rollout stays (≥ 0 is ok)."""
+
+    static: np.ndarray
+    dynamic: np.ndarray
+    auv: np.ndarray
+    d_min: np.ndarray  # closest approach to anything, for C_obs [m]
+    d_dyn: np.ndarray  # dynamic safety distance of each candidate [m]
+
+    @property
+    def total(self) -> np.ndarray:
+        return np.minimum(np.minimum(self.static, self.dynamic), self.auv)
+
+
+def _slack(env, state: VehicleState, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety):
+    P = r.positions
+    C, T, _ = P.shape
+    b = env.bounds
+    # Static: solids, seabed, domain box (the surface with a margin), from the rollout.
+    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *environment_arrays(env))
+    need_c = min(cfg.hard_clearance, clear_now)
+    need_a = min(cfg.hard_clearance, alt_now)
+    box_now = min(
+        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
+    )
+    least = r.least
+    static = np.minimum(
+        np.minimum(least[:, 0] - need_c, least[:, 1] - need_a), least[:, 2] - min(0.0, box_now)
+    )
+    d_min = np.minimum(least[:, 0], least[:, 1])
+    # Moving obstacles: predicted centres, inflated by one σ of the prediction.
+    d_dyn = r.controls[..., 0].max(axis=1) * safety.t_resp + safety.delta_min
+    dynamic = np.full(C, np.inf)
+    seen = np.isfinite(hazards.now[:, 0]) if hazards.radii.size else np.zeros(0, bool)
+    if seen.any():
+        centres = hazards.positions[:, seen]  # (T, n, 3)
+        R = hazards.radii[seen]
+        sig = np.nan_to_num(hazards.std[:, seen], nan=0.0)
+        gap = _norm(P[:, :, None, :] - centres[None]) - R - sig[None]  # (C, T, n)
+        gap = np.nan_to_num(gap, nan=np.inf)
+        gap_now = _norm(hazards.now[seen] - state.position) - R
+        d_now = state.speed * safety.t_resp + safety.delta_min
+        # A candidate may not close in on an obstacle that is already too near.
+        need = np.minimum(0.0, gap_now.min() - d_now)
+        dynamic = (gap.min(axis=(1, 2)) - d_dyn) - need
+        d_min = np.minimum(d_min, gap.min(axis=(1, 2)))
+    # Neighbours' announced rollouts.
+    auv = np.full(C, np.inf)
+    for nb in neighbours:
+        d = _norm(P - nb.intent[None, :T]).min(axis=1)
+        d_now = float(_norm(nb.position - state.position))
+        want = safety.d_safe + (cfg.auv_margin if nb.holds else 0.0)
+        auv = np.minimum(auv, d - min(want, d_now))
+    return _Slack(static, dynamic, auv, d_min, d_dyn)
+
+
+def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe):
+    """Cooperative window of §5.4 for the yielding vehicle; None when no neighbour is in
+    the trigger band (or none holds)."""
+    band = [
+        nb
+        for nb in neighbours
+        if nb.holds and np.linalg.norm(nb.position - state.position) < 2.0 * safety.d_safe
+    ]
+    if not band:
+        return None, band
+    u = r.first
+    ok = np.ones(u.shape[0], dtype=bool)
+    heading_mid = state.heading + 0.5 * u[:, 1] * dt
+    vi = np.stack([u[:, 0] * np.cos(heading_mid), u[:, 0] * np.sin(heading_mid), u[:, 2]], axis=1)
+    max_closing = limits.max_accel * safety.t_resp / dt
+    for nb in band:
+        rel = nb.position - state.position
+        dist = max(float(np.linalg.norm(rel)), 1e-9)
+        closing = (vi - nb.velocity) @ (rel / dist)  # > 0: converging
+        nv = np.linalg.norm(nb.velocity)
+        cosang = (vi @ nb.velocity) / np.maximum(_norm(vi) * nv, 1e-9)
+        angle = np.arccos(np.clip(cosang, -1.0, 1.0))
+        ok &= (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
+    return ok, band
+
+
+def dwa_step(
+    env,
+    t: float,
+    state: VehicleState,
+    limits: VehicleLimits,
+    goal,
+    hazards: Hazards,
+    neighbours: Sequence[Neighbour],
+    cfg: DWAConfig,
+    safety: Safety,
+    *,
+    dt: float,
+    progress: float,
+    density_ratio: float = 0.0,
+) -> Decision:
+    """One decision of the improved DWA.
+
+    Parameters
+    ----------
+    env : Environment
+    t : float
+        Simulation time [s].
+    state : VehicleState
+    limits : VehicleLimits
+    goal : array_like, shape (3,)
+        The local goal (the current segmentation point) [m].
+    hazards : Hazards
+    neighbours : sequence of Neighbour
+        AUVs within d_com.
+    cfg : DWAConfig
+    safety : Safety
+    dt : float
+        Step [s].
+    progress : float
+        Mission progress in [0, 1] (share of the global path covered).
+    density_ratio : float
+        ρ_obs/ρ_max at the vehicle, in [0, 1].
+
+    Returns
+    -------
+    Decision
+    """
+    goal = np.asarray(goal, dtype=np.float64)
+    steps = cfg.horizon
+    # Targets are sampled over what the horizon can reach and approached at the
+    # acceleration limits (decision, docs/decisions.md): a vehicle at rest in a current
+    # can then see that speeding up takes it clear, which a control held from the
+    # one-step window cannot show. The control applied now is always in that window.
+    lo, hi = dynamic_window(state, limits, dt, steps)
+    yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
+    targets = sample_controls(
+        lo,
+        hi,
+        cfg.samples,
+        cfg.vertical_levels,
+        yaw_step,
+        extra_speeds=(limits.cruise_speed, state.speed),
+        extra_yaw=(0.0, state.yaw_rate),
+    )
+    r = _roll(env, t, state, limits, targets, dt, steps, cfg)
+    slack = _slack(env, state, r, hazards, neighbours, cfg, safety)
+    admissible = slack.total >= 0.0
+    theta = cfg.theta_safe * (1.0 + density_ratio)
+    coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
+    relaxed = False
+    if coop is not None:
+        if np.any(admissible & coop):
+            admissible &= coop
+        else:
+            relaxed = True
+    weights = cost_weights(progress, cfg.weight_rates, cfg.progress_scale)
+    n_adm = int(admissible.sum())
+    if n_adm == 0:
+        return _recover(
+            env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt, weights, band
+        )
+
+    P = r.positions
+    end = P[:, -1]
+    to_goal = goal - end
+    bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+    heading_err = np.abs(_wrap(r.headings[:, -1] - bearing)) / np.pi
+    reach = max(limits.max_speed * steps * dt, 1e-9)
+    c_goal = heading_err + _norm(to_goal) / reach
+    # Beyond the influence distance an obstacle costs nothing: min–max normalisation would
+    # otherwise blow up meaningless differences (30 m vs 31 m from the seabed).
+    c_obs = np.maximum(
+        1.0 / (np.maximum(slack.d_min, 0.0) + cfg.epsilon)
+        - 1.0 / (cfg.influence_distance + cfg.epsilon),
+        0.0,
+    )
+    u = r.controls
+    # Mean change of the heading's rate of change per step (decision, docs/decisions.md):
+    # |θ_i+1 − θ_i| itself would charge every turn the route needs, and with the
+    # smoothness weight growing over the mission the vehicle would stop following bends.
+    omega = np.concatenate([np.full((u.shape[0], 1), state.yaw_rate), u[..., 1]], axis=1)
+    c_smooth = np.abs(np.diff(omega, axis=1)).mean(axis=1) * dt
+    # Departures from the cruise speed V, not v itself: ∫k1·v² alone rewards stopping
+    # (decision, docs/decisions.md); the plan's energy was computed at V.
+    c_energy = (
+        cfg.k_speed * (u[..., 0] - limits.cruise_speed) ** 2 + cfg.k_yaw * u[..., 1] ** 2
+    ).sum(axis=1) * dt
+    # Physical scales of the terms (floors of their spans): a quarter turn off the goal,
+    # the cost of coming from d_infl to δ_min of an obstacle, the largest change of yaw
+    # rate in one step, and a 50 % speed error held over the horizon.
+    floors = (
+        0.5,
+        1.0 / (safety.delta_min + cfg.epsilon) - 1.0 / (cfg.influence_distance + cfg.epsilon),
+        limits.max_yaw_accel * dt * dt,
+        cfg.k_speed * (0.5 * limits.cruise_speed) ** 2 * steps * dt,
+    )
+    cost = (
+        weights[0] * _normalise(c_goal, admissible, floors[0])
+        + weights[1] * _normalise(c_obs, admissible, floors[1])
+        + weights[2] * _normalise(c_smooth, admissible, floors[2])
+        + weights[3] * _normalise(c_energy, admissible, floors[3])
+    )
+    if band:
+        collab = np.zeros(u.shape[0])
+        for nb in band:
+            d = _norm(P - nb.intent[None, :steps]).min(axis=1)
+            vi = (P[:, 0] - state.position) / dt
+            collab += (
+                1.0 / np.maximum(d, 1e-6) ** 2
+                + _norm(vi - nb.velocity) / limits.max_speed
+            )
+        cost = cost + cfg.collab_weight * _normalise(collab, admissible)
+    cost = np.where(admissible, cost, np.inf)
+    best = int(np.argmin(cost))
+    control = r.first[best].copy()
+    rollout = P[best]
+    p_coll, corrected = 0.0, False
+    if hazards.radii.size and np.isfinite(hazards.now[:, 0]).any():
+        p = collision_probability(
+            hazards.positions, hazards.std, rollout[:, None, :], hazards.radii + safety.delta_min
+        )
+        p_coll = float(np.nanmax(p)) if np.isfinite(p).any() else 0.0
+        if p_coll > cfg.collision_threshold:
+            control, rollout, corrected = _speed_correction(
+                env, t, state, limits, control, rollout, hazards, cfg, safety, dt, neighbours
+            )
+    return Decision(
+        control=control,
+        rollout=rollout,
+        admissible=n_adm,
+        candidates=u.shape[0],
+        cooperative=bool(band),
+        cooperation_relaxed=relaxed,
+        speed_corrected=corrected,
+        collision_probability=p_coll,
+        weights=weights,
+        d_safe_dynamic=float(slack.d_dyn[best]),
+    )
+
+
+def _speed_correction(
+    env, t, state, limits, control, rollout, hazards, cfg, safety, dt, neighbours
+):
+    """§5.3: v_new = v_prev · max(0, 1 − d_safe / ‖p̂_obs − p_AUV‖) towards the nearest
+    predicted obstacle, approached at the deceleration limit, only if still admissible."""
+    seen = np.isfinite(hazards.positions[0, :, 0])
+    dist = _norm(hazards.positions[:, seen] - rollout[:, None, :])
+    nearest = float(np.nanmin(dist))
+    d_dyn = state.speed * safety.t_resp + safety.delta_min
+    v_new = state.speed * max(0.0, 1.0 - d_dyn / max(nearest, 1e-9))
+    if v_new >= control[0]:
+        return control, rollout, False
+    target = control.copy()
+    target[0] = v_new
+    r = _roll(env, t, state, limits, target[None, :], dt, cfg.horizon, cfg)
+    if _slack(env, state, r, hazards, neighbours, cfg, safety).total[0] >= 0.0:
+        return r.first[0].copy(), r.positions[0], True
+    return control, rollout, False
+
+
+def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt, weights, band):
+    """Brake and climb: towards zero speed and the highest vertical speed that keeps
+    below the surface margin, at the limits; of the yaw rates the one whose rollout
+    stays farthest inside the hard constraints (it may still be inadmissible: the caller
+    logs the recovery either way)."""
+    w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * dt)
+    w = float(np.clip(w_top, lo[2], hi[2]))
+    omegas = np.linspace(lo[1], hi[1], 7)
+    brake = np.stack([np.full_like(omegas, lo[0]), omegas, np.full_like(omegas, w)], axis=1)
+    rb = _roll(env, t, state, limits, brake, dt, cfg.horizon, cfg)
+    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety)
+    best = int(np.argmax(slack.total))
+    return Decision(
+        control=rb.first[best].copy(),
+        rollout=rb.positions[best],
+        admissible=0,
+        candidates=0,
+        recovery=True,
+        cooperative=bool(band),
+        weights=weights,
+        d_safe_dynamic=float(slack.d_dyn[best]),
+    )

@@ -1,0 +1,496 @@
+"""The fleet mission (SPEC §6, the paper's Algorithm 1): fly the global plan in simulated time.
+
+:func:`run_mission` takes a feasible global plan and executes it at Δt:
+
+1. the plan's paths are smoothed together (:mod:`auvfleet.mission.smoothing`) into the
+   reference trajectories, with departure delays where the timing needs adjusting;
+2. segmentation points on each reference are the local goals, pursued in turn;
+3. every step the moving obstacles are sensed (pooled by the fleet) and predicted; the
+   AUVs decide in priority order — more remaining path first (it keeps course), ties by
+   fleet order — each with the improved DWA, seeing the fresh intents of those before it
+   (to which it yields) and the previous intents of those after it; then all move in the
+   true current and the obstacles step on;
+4. an AUV that strays more than ``replan_deviation`` from its reference, or makes no
+   progress along it for ``stuck_time``, has its remainder re-planned (rolling, validated);
+5. at the end the executed trajectories go to the independent validator, extended to
+   the moving obstacles: its findings, not the planner's belief, are the collisions.
+
+Every random draw (obstacle motion, sensor noise, re-planning) comes from generators
+spawned from the mission seed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvfleet.mission.dwa import DWAConfig, Hazards, Neighbour, Safety, dwa_step
+from auvfleet.mission.replan import replan_remaining
+from auvfleet.mission.result import Collision, MissionResult, MissionTrace
+from auvfleet.mission.segmentation import segmentation_indices
+from auvfleet.mission.smoothing import smooth_fleet
+from auvfleet.mission.tracking import ObstacleTracker
+from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
+from auvfleet.planning.plan import PlanResult
+from auvfleet.scenario.model import Scenario
+from auvfleet.validation import ObstacleTracks, validate_trajectories
+
+__all__ = ["dwa_config", "polyline_distance", "run_mission"]
+
+# Streams of the mission generator: obstacle motion, sensor noise, re-planning seeds.
+_MOTION, _SENSING, _REPLAN = range(3)
+# Steps between updates of the local obstacle density at each AUV (it changes slowly and
+# costs a disc integral).
+_DENSITY_EVERY = 8
+
+
+def dwa_config(scenario: Scenario) -> DWAConfig:
+    """The DWA parameters of a scenario's ``[dwa]`` section."""
+    d = scenario.dwa
+    return DWAConfig(
+        samples=d.samples,
+        horizon=d.horizon,
+        vertical_levels=d.vertical_levels,
+        yaw_resolution=d.yaw_resolution,
+        weight_rates=tuple(d.weight_rates),
+    )
+
+
+def polyline_distance(points, line) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of each of ``points`` (N, 3) to the polyline ``line`` (S, 3), and the
+    arc-length position of the nearest point on it (N,) [m]."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    a = line[:-1]
+    ab = line[1:] - a
+    ll = np.einsum("ij,ij->i", ab, ab)
+    s = np.einsum("nij,ij->ni", p[:, None] - a[None], ab) / np.maximum(ll, 1e-12)
+    s = np.clip(s, 0.0, 1.0)
+    q = a[None] + s[..., None] * ab[None]
+    d = np.linalg.norm(p[:, None] - q, axis=-1)
+    k = np.argmin(d, axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(np.sqrt(ll))])
+    rows = np.arange(p.shape[0])
+    return d[rows, k], arc[k] + s[rows, k] * np.sqrt(ll[k])
+
+
+@dataclass
+class _Route:
+    """The path an AUV is following and its local goals."""
+
+    points: np.ndarray  # (S, 3)
+    t: np.ndarray  # (S,)
+    seg_idx: np.ndarray  # (K,) indices into points
+    arc: np.ndarray  # (S,) cumulative length
+    segment: int = 0  # local goal being pursued (into seg_idx)
+
+    @property
+    def length(self) -> float:
+        return float(self.arc[-1])
+
+    @property
+    def local_goal(self) -> np.ndarray:
+        return self.points[self.seg_idx[self.segment]]
+
+
+def _route(env, points, t, scenario: Scenario) -> _Route:
+    m = scenario.mission
+    idx = segmentation_indices(
+        env,
+        points,
+        t,
+        spacing=m.segment_spacing,
+        alpha=m.segment_alpha,
+        density_max=scenario.density_max,
+    )
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    return _Route(np.asarray(points, np.float64), np.asarray(t, np.float64), idx, arc)
+
+
+def _initial_heading(points: np.ndarray) -> float:
+    for k in range(1, points.shape[0]):
+        d = points[k] - points[0]
+        if math.hypot(d[0], d[1]) > 1.0:
+            return math.atan2(d[1], d[0])
+    return 0.0
+
+
+def _kind_partner(v) -> str:
+    """The other party of a validator violation."""
+    if v.kind == "below_seabed":
+        return "seabed"
+    if v.kind == "outside_domain":
+        return "domain"
+    return str(getattr(v, "other", None) or getattr(v, "subject", None) or v.kind)
+
+
+def run_mission(
+    scenario: Scenario,
+    env,
+    plan: PlanResult,
+    *,
+    seed: int = 0,
+    algorithm: str = "imopso",
+    progress: Callable[[float, float, int, int], None] | None = None,
+) -> MissionResult:
+    """Fly ``plan`` in ``env`` and judge the executed trajectories independently.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    env : Environment
+    plan : PlanResult
+        The fleet's global plan (its paths and timing).
+    seed : int
+        Seeds obstacle motion, sensor noise and re-planning.
+    algorithm : str
+        Global planner used for re-planning.
+    progress : callable, optional
+        ``progress(sim_time, max_time, arrived, fleet_size)`` after every step.
+
+    Returns
+    -------
+    MissionResult
+    """
+    wall0 = time.perf_counter()
+    ms = scenario.mission
+    dt = ms.dt
+    cfg = dwa_config(scenario)
+    safety = Safety(scenario.safety.d_safe, scenario.safety.delta_min, scenario.safety.t_resp)
+    streams = np.random.SeedSequence([seed, 5]).spawn(3)
+    rng_motion = np.random.default_rng(streams[_MOTION])
+    rng_sense = np.random.default_rng(streams[_SENSING])
+    replan_seeds = np.random.default_rng(streams[_REPLAN])
+    names = tuple(a.name for a in scenario.auvs)
+    M = len(names)
+    limits = [VehicleLimits.from_auv(a) for a in scenario.auvs]
+    goals = np.array([a.goal for a in scenario.auvs], dtype=np.float64)
+    starts = np.array([a.start for a in scenario.auvs], dtype=np.float64)
+    e = scenario.planner.energy
+
+    # 1. Reference trajectories and 2. their local goals.
+    smooth = smooth_fleet(
+        env,
+        [p.t for p in plan.paths],
+        [p.points for p in plan.paths],
+        jerk_limit=ms.jerk_limit,
+        d_safe=safety.d_safe,
+        eta=ms.separation_eta,
+    )
+    routes = [_route(env, smooth.points[m], smooth.t[m], scenario) for m in range(M)]
+    global_paths = [np.asarray(p.points, dtype=np.float64) for p in plan.paths]
+    delays = smooth.delays
+    planned_end = max(float(r.t[-1]) for r in routes)
+    t_max = ms.max_duration if ms.max_duration is not None else 3.0 * planned_end + 60.0
+
+    states = [
+        VehicleState(position=starts[m].copy(), heading=_initial_heading(routes[m].points))
+        for m in range(M)
+    ]
+    dyn = env.dynamic
+    ostate = dyn.initial_state()
+    tracker = ObstacleTracker(
+        dyn,
+        dt,
+        cfg.horizon,
+        alpha=ms.prediction_blend,
+        position_noise=ms.sensor_noise[0],
+        velocity_noise=ms.sensor_noise[1],
+        refit_every=ms.arima_refit,
+    )
+    ranges = np.array([lim.sensing_range for lim in limits])
+    arrived = np.zeros(M, dtype=bool)
+    arrival: dict[str, float | None] = dict.fromkeys(names)
+    intents = [np.repeat(starts[m][None], cfg.horizon, axis=0) for m in range(M)]
+    ground_v = np.zeros((M, 3))
+    energy_rows: list[list[float]] = [[0.0] * len(r.seg_idx) for r in routes]
+    best_arc = np.zeros(M)
+    last_progress_t = np.zeros(M)
+    last_replan_t = np.full(M, -np.inf)
+    replans = np.zeros(M, dtype=np.int64)
+    recoveries = np.zeros(M, dtype=np.int64)
+    in_band = np.zeros(M, dtype=bool)
+    rho = np.full(M, np.nan)
+    events: list[dict] = []
+
+    rows_t, rows_pos, rows_head, rows_speed, rows_active = [], [], [], [], []
+    rows_obs, rows_dsafe, rows_seg = [], [], []
+    d_dyn = np.array([safety.delta_min] * M)
+    t = 0.0
+    step = 0
+    while True:
+        pos = np.array([s.position for s in states])
+        rows_t.append(t)
+        rows_pos.append(pos)
+        rows_head.append([s.heading for s in states])
+        rows_speed.append([s.speed for s in states])
+        rows_active.append(~arrived)
+        rows_obs.append(ostate.positions.copy())
+        rows_dsafe.append(d_dyn.copy())
+        rows_seg.append([r.segment for r in routes])
+        if arrived.all() or t >= t_max - 1e-9:
+            break
+
+        tracker.observe(ostate, pos[~arrived], ranges[~arrived], rng_sense)
+        hazards = tracker.predict(ostate) if len(dyn) else Hazards.none(cfg.horizon)
+        remaining = np.array([routes[m].length - best_arc[m] for m in range(M)])
+        order = sorted(np.flatnonzero(~arrived), key=lambda m: (-remaining[m], m))
+        new_intents = [None] * M
+        controls = [np.zeros(3) for _ in range(M)]
+        decided: set[int] = set()
+        for m in order:
+            st = states[m]
+            if t < delays[m]:  # waiting for its departure: station keeping at the start
+                new_intents[m] = np.repeat(st.position[None], cfg.horizon, axis=0)
+                decided.add(m)
+                continue
+            neighbours = []
+            for j in range(M):
+                if j == m or np.linalg.norm(pos[j] - st.position) > scenario.safety.d_com:
+                    continue
+                if j in decided or arrived[j]:
+                    intent = new_intents[j] if new_intents[j] is not None else intents[j]
+                    holds = True
+                else:
+                    prev = intents[j]
+                    intent = np.vstack([prev[1:], prev[-1] + ground_v[j] * dt])
+                    holds = False
+                neighbours.append(Neighbour(names[j], pos[j], ground_v[j], intent, holds))
+            route = routes[m]
+            if step % _DENSITY_EVERY == 0 or np.isnan(rho[m]):
+                rho[m] = float(env.density(st.position[None])[0]) / scenario.density_max
+            decision = dwa_step(
+                env,
+                t,
+                st,
+                limits[m],
+                route.local_goal,
+                hazards,
+                neighbours,
+                cfg,
+                safety,
+                dt=dt,
+                progress=best_arc[m] / max(route.length, 1e-9),
+                density_ratio=min(max(rho[m], 0.0), 1.0),
+            )
+            if decision.recovery:
+                recoveries[m] += 1
+                events.append({"t": t, "auv": names[m], "event": "recovery", "detail": ""})
+            if decision.speed_corrected:
+                events.append(
+                    {
+                        "t": t,
+                        "auv": names[m],
+                        "event": "speed_correction",
+                        "detail": f"p={decision.collision_probability:.2f}",
+                    }
+                )
+            if decision.cooperative and not in_band[m]:
+                events.append({"t": t, "auv": names[m], "event": "cooperation", "detail": ""})
+            in_band[m] = decision.cooperative
+            controls[m] = decision.control
+            new_intents[m] = decision.rollout
+            d_dyn[m] = decision.d_safe_dynamic
+            decided.add(m)
+
+        # Everyone moves in the true current; the obstacles step on.
+        for m in order:
+            if t < delays[m]:
+                continue
+            st = states[m]
+            c = env.current(st.position[None], t)[0]
+            new = advance(st, controls[m], c, dt)
+            v_new = (new.position - st.position) / dt
+            acc = np.linalg.norm(v_new - ground_v[m]) / dt
+            through = math.hypot(new.speed, new.vertical_speed)
+            energy = (e.alpha * float(v_new @ v_new) + e.beta * acc**2 + e.gamma * through) * dt
+            energy_rows[m][
+                routes[m].segment if routes[m].segment < len(energy_rows[m]) else -1
+            ] += energy
+            ground_v[m] = v_new
+            states[m] = new
+        for m in range(M):
+            if new_intents[m] is not None:
+                intents[m] = new_intents[m]
+        ostate = dyn.step(ostate, dt, rng_motion) if len(dyn) else ostate
+        t = (step + 1) * dt
+        step += 1
+
+        # Arrivals, local goals, deviation and re-planning.
+        for m in order:
+            st = states[m]
+            route = routes[m]
+            if np.linalg.norm(st.position - goals[m]) <= ms.goal_tolerance:
+                arrived[m] = True
+                arrival[names[m]] = t
+                states[m] = VehicleState(st.position, st.heading)  # stops
+                events.append({"t": t, "auv": names[m], "event": "arrived", "detail": ""})
+                continue
+            if t < delays[m]:
+                continue
+            dev, arc = polyline_distance(st.position, route.points)
+            dev, arc = float(dev[0]), float(arc[0])
+            if arc > best_arc[m] + 0.5:
+                best_arc[m] = arc
+                last_progress_t[m] = t
+            # Pursue the next local goal once it is close or already passed along the path.
+            while route.segment < len(route.seg_idx) - 1 and (
+                np.linalg.norm(st.position - route.local_goal) < 2.0 * ms.goal_tolerance
+                or best_arc[m] >= route.arc[route.seg_idx[route.segment]]
+            ):
+                route.segment += 1
+                events.append(
+                    {"t": t, "auv": names[m], "event": "segment", "detail": str(route.segment)}
+                )
+            stuck = t - last_progress_t[m] > ms.stuck_time
+            strayed = dev > ms.replan_deviation
+            if (stuck or strayed) and replans[m] < ms.max_replans:
+                if t - last_replan_t[m] >= 0.5 * ms.stuck_time:
+                    last_replan_t[m] = t
+                    new_route = replan_remaining(
+                        scenario,
+                        env,
+                        m,
+                        st.position,
+                        algorithm=algorithm,
+                        seed=int(replan_seeds.integers(2**31)),
+                        particles=ms.replan_particles,
+                        iterations=ms.replan_iterations,
+                    )
+                    why = "stuck" if stuck else f"deviation {dev:.1f} m"
+                    if new_route.feasible:
+                        replans[m] += 1
+                        routes[m] = _route(env, new_route.points, t + new_route.t, scenario)
+                        energy_rows[m].extend([0.0] * len(routes[m].seg_idx))
+                        best_arc[m] = 0.0
+                        last_progress_t[m] = t
+                        events.append({"t": t, "auv": names[m], "event": "replan", "detail": why})
+                    else:
+                        events.append(
+                            {"t": t, "auv": names[m], "event": "replan_failed", "detail": why}
+                        )
+        if progress is not None:
+            progress(t, t_max, int(arrived.sum()), M)
+
+    # --- the record ----------------------------------------------------------------------
+    T = np.asarray(rows_t)
+    positions = np.asarray(rows_pos)
+    active = np.asarray(rows_active)
+    obstacle_positions = np.asarray(rows_obs).reshape(T.size, len(dyn), 3)
+    trace = MissionTrace(
+        t=T,
+        positions=positions,
+        headings=np.asarray(rows_head),
+        speeds=np.asarray(rows_speed),
+        active=active,
+        obstacle_positions=obstacle_positions,
+        separation=_least_separation(positions),
+        clearance=_clearance_trace(env, positions, obstacle_positions, dyn.radii),
+        d_safe_dynamic=np.asarray(rows_dsafe),
+        segment=np.asarray(rows_seg, dtype=np.int64),
+    )
+    executed_t, executed_p = [], []
+    for m in range(M):
+        last = int(np.flatnonzero(active[:, m])[-1]) + 1 if active[:, m].any() else 0
+        last = min(last, T.size - 1)
+        executed_t.append(T[: last + 1])
+        executed_p.append(positions[: last + 1, m])
+    report = validate_trajectories(
+        env,
+        list(zip(executed_t, executed_p, strict=True)),
+        names,
+        safety.d_safe,
+        obstacles=ObstacleTracks(T, obstacle_positions, dyn.radii, dyn.names) if len(dyn) else None,
+    )
+    collisions = [
+        Collision(
+            auv=v.auv,
+            with_=_kind_partner(v),
+            kind=v.kind,
+            t=float(v.t),
+            position=tuple(float(c) for c in v.position),
+        )
+        for v in report.violations
+    ]
+    deviation = [polyline_distance(executed_p[m], global_paths[m])[0] for m in range(M)]
+    all_dev = np.concatenate(deviation) if deviation else np.zeros(0)
+    markers = [
+        _deviation_markers(executed_p[m], deviation[m], ms.deviation_marker) for m in range(M)
+    ]
+    per_auv_energy = [float(sum(row)) for row in energy_rows]
+    metrics = {
+        "min_clearance": float(report.min_clearance),
+        "min_altitude": float(report.min_altitude),
+        "min_separation": float(report.min_separation),
+        "min_obstacle_distance": float(getattr(report, "min_obstacle_distance", np.inf)),
+        "max_deviation": float(all_dev.max()) if all_dev.size else 0.0,
+        "mean_deviation": float(all_dev.mean()) if all_dev.size else 0.0,
+        "energy": float(sum(per_auv_energy)),
+        "energy_per_auv": dict(zip(names, per_auv_energy, strict=True)),
+        "energy_matrix": [list(row) for row in energy_rows],
+        "replans": int(replans.sum()),
+        "replans_per_auv": dict(zip(names, replans.tolist(), strict=True)),
+        "recoveries": int(recoveries.sum()),
+        "recoveries_per_auv": dict(zip(names, recoveries.tolist(), strict=True)),
+        "steps": int(step),
+        "sim_time": float(T[-1]),
+        "wall_time": time.perf_counter() - wall0,
+        "departure_delays": dict(zip(names, delays.tolist(), strict=True)),
+        "smoothing": {
+            "jerk_ok": smooth.jerk_ok,
+            "geometry_ok": smooth.geometry_ok,
+            "separation_ok": smooth.separation_ok,
+            "max_jerk": smooth.max_jerk.tolist(),
+            "time_scale": smooth.time_scale.tolist(),
+        },
+    }
+    return MissionResult(
+        names=names,
+        obstacle_names=tuple(dyn.names),
+        global_paths=global_paths,
+        executed_paths=executed_p,
+        executed_times=executed_t,
+        segmentation_points=[routes[m].points[routes[m].seg_idx] for m in range(M)],
+        deviation_markers=markers,
+        trace=trace,
+        reached={n: bool(arrived[m]) for m, n in enumerate(names)},
+        arrival_times=arrival,
+        collisions=collisions,
+        metrics=metrics,
+        events=events,
+    )
+
+
+def _least_separation(positions: np.ndarray) -> np.ndarray:
+    """(T,) least distance between two AUVs at each step (an arrived AUV holds its goal)."""
+    M = positions.shape[1]
+    if M < 2:
+        return np.full(positions.shape[0], np.inf)
+    d = np.linalg.norm(positions[:, :, None] - positions[:, None], axis=-1)
+    d[:, np.arange(M), np.arange(M)] = np.inf
+    return d.min(axis=(1, 2))
+
+
+def _clearance_trace(env, positions, obstacle_positions, radii) -> np.ndarray:
+    """(T, M) least distance to solids, seabed and moving-obstacle surfaces [m]."""
+    c = np.minimum(env.clearance(positions), env.altitude(positions))
+    if radii.size:
+        d = np.linalg.norm(positions[:, :, None] - obstacle_positions[:, None], axis=-1) - radii
+        c = np.minimum(c, d.min(axis=-1))
+    return c
+
+
+def _deviation_markers(points, deviation, threshold: float, spacing: float = 10.0):
+    """The paper's red balls: where the executed path is farther than ``threshold`` from
+    the global path — the first point of every excursion, then one every ``spacing`` m."""
+    off = deviation > threshold
+    if not off.any():
+        return np.zeros((0, 3))
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    starts = off & ~np.concatenate([[False], off[:-1]])
+    key = np.floor(arc / spacing)
+    new_key = np.concatenate([[True], key[1:] != key[:-1]])
+    return points[off & (starts | new_key)]

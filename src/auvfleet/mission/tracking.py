@@ -1,0 +1,136 @@
+"""Sensing and prediction of the moving obstacles for the fleet (SPEC §5.3).
+
+Every step each active AUV senses the obstacles within its sensing range; neighbours
+share what they see, and (decision) the fleet pools its observations into one history —
+the AUVs of the default scenarios stay within d_com of one another most of the time, and
+a pooled history gives each obstacle one ARIMA model instead of one per observer.
+Observations carry Gaussian noise (position and velocity, drawn from the mission's
+generator). The prediction is :func:`~auvfleet.planning.prediction.predict_obstacles`:
+ARIMA on the observed velocities (refitted every ``refit_every`` steps, the fitted model
+applied in between), blended with the noise-free physics prior.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvfleet.environment.dynamic import DynamicObstacles, ObstacleState
+from auvfleet.mission.dwa import Hazards
+from auvfleet.planning.prediction import ArimaForecaster, PhysicsPrior, predict_obstacles
+
+__all__ = ["ObstacleTracker"]
+
+
+class ObstacleTracker:
+    """Pooled observation history and per-step prediction of the moving obstacles.
+
+    Parameters
+    ----------
+    obstacles : DynamicObstacles
+    dt : float
+        Step [s].
+    horizon : int
+        Prediction steps T_p.
+    alpha : float
+        Weight of the ARIMA forecast in the blend.
+    position_noise, velocity_noise : float
+        Sensor noise standard deviations [m], [m/s].
+    refit_every : int
+        Steps between ARIMA refits.
+    memory : float
+        An obstacle unseen for longer than this is no longer predicted [s].
+    history : int
+        Rows kept for the forecaster.
+    """
+
+    def __init__(
+        self,
+        obstacles: DynamicObstacles,
+        dt: float,
+        horizon: int,
+        *,
+        alpha: float = 0.7,
+        position_noise: float = 0.1,
+        velocity_noise: float = 0.05,
+        refit_every: int = 40,
+        memory: float = 10.0,
+        history: int = 120,
+    ):
+        self.obstacles = obstacles
+        self.dt = float(dt)
+        self.horizon = int(horizon)
+        self.alpha = float(alpha)
+        self.position_noise = float(position_noise)
+        self.velocity_noise = float(velocity_noise)
+        self.memory_steps = max(1, round(memory / dt))
+        self.history = int(history)
+        self.forecaster = ArimaForecaster(refit_every=refit_every, max_history=history)
+        n = len(obstacles)
+        self._pos: list[np.ndarray] = []
+        self._vel: list[np.ndarray] = []
+        self._last_seen = np.full(n, -(10**9), dtype=np.int64)
+        self._step = -1
+
+    def observe(
+        self, state: ObstacleState, auv_positions, ranges, rng: np.random.Generator
+    ) -> np.ndarray:
+        """Record one step of observations; returns which obstacles were seen (N,)."""
+        self._step += 1
+        n = len(self.obstacles)
+        noise = rng.standard_normal((2, n, 3))
+        a = np.asarray(auv_positions, dtype=np.float64).reshape(-1, 3)
+        r = np.asarray(ranges, dtype=np.float64).reshape(-1)
+        if n == 0:
+            return np.zeros(0, bool)
+        d = np.linalg.norm(state.positions[None] - a[:, None], axis=-1)  # (M, N)
+        seen = (d <= r[:, None]).any(axis=0) if a.size else np.zeros(n, bool)
+        p = np.where(seen[:, None], state.positions + self.position_noise * noise[0], np.nan)
+        v = np.where(seen[:, None], state.velocities + self.velocity_noise * noise[1], np.nan)
+        self._pos.append(p)
+        self._vel.append(v)
+        self._last_seen[seen] = self._step
+        return seen
+
+    def predict(self, state: ObstacleState) -> Hazards:
+        """Predicted obstacles over the horizon from the observations so far.
+
+        ``state`` supplies only what the physics prior assumes known: each obstacle's
+        current waypoint (the model and waypoint lists are the scenario's).
+        """
+        n = len(self.obstacles)
+        if n == 0 or not self._pos:
+            return Hazards.none(self.horizon)
+        recent = (self._step - self._last_seen) <= self.memory_steps
+        if not recent.any():
+            return Hazards(
+                np.full((self.horizon, n, 3), np.nan),
+                np.full((self.horizon, n), np.nan),
+                self.obstacles.radii,
+                np.full((n, 3), np.nan),
+            )
+        # Forecast only obstacles seen lately: the others stay NaN (not hazards).
+        idx = np.flatnonzero(recent)
+        # The whole (append-only) history: the forecaster detects the new rows itself and
+        # windows its fits to ``history`` rows.
+        hp = np.stack(self._pos)[:, idx]
+        hv = np.stack(self._vel)[:, idx]
+        prior = PhysicsPrior.from_obstacles(self.obstacles, state.targets, index=idx)
+        pred = predict_obstacles(
+            hp,
+            hv,
+            self.dt,
+            self.horizon,
+            physics_model=prior,
+            alpha=self.alpha,
+            forecaster=self.forecaster,
+            keys=[self.obstacles.names[i] for i in idx],
+            position_noise=self.position_noise,
+        )
+        positions = np.full((self.horizon, n, 3), np.nan)
+        std = np.full((self.horizon, n), np.nan)
+        positions[:, idx] = pred.positions
+        std[:, idx] = pred.position_std
+        # The estimate of "now": one step back from the first predicted position.
+        now = np.full((n, 3), np.nan)
+        now[idx] = pred.positions[0] - pred.velocities[0] * self.dt
+        return Hazards(positions, std, self.obstacles.radii, now)
