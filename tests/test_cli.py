@@ -103,16 +103,37 @@ def test_bad_seed_exit_2(tmp_path):
 
 
 @pytest.mark.slow
-def test_run_default_leaves_figures_and_exports(tmp_path):
+def test_run_default_plans_flies_and_leaves_its_files(tmp_path):
     out = tmp_path / "run"
     res = auvfleet("run", "--out", str(out))
     assert res.returncode == 0, res.stderr
-    for name in ("environment.png", "currents.png", "environment.json", "environment.npz"):
-        assert (out / name).is_file()
-    assert "not available in this version" in res.stdout  # it does not pretend to plan
-    with np.load(out / "environment.npz") as npz:
-        assert npz["terrain_z"].shape == (201, 201)
-        assert npz["current_u"].shape[:2] == (81, 3)
+    assert "Traceback" not in res.stderr
+    figures = ("plan_top.png", "plan_3d.png", "convergence.png", "mission_top.png")
+    figures += ("mission_3d.png", "mission_timeline.png")
+    for name in (*figures, "plan.json", "paths.csv", "result.json", "environment.json"):
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    doc = json.loads((out / "result.json").read_text(), parse_constant=_no_constants)
+    assert doc["plan"]["feasible"] is True
+    mission = doc["mission"]
+    for key in (
+        "reached", "arrival_times", "collisions", "min_clearance", "min_altitude",
+        "min_separation", "max_deviation", "mean_deviation", "energy", "energy_matrix",
+        "replans", "recoveries", "steps", "sim_time", "wall_time",
+    ):  # fmt: skip
+        assert key in mission, key
+    assert mission["collisions"] == [] and all(mission["reached"].values())
+    assert mission["min_separation"] >= 5.0
+    assert len(mission["energy_matrix"]) == 3
+    traj = (out / "trajectories.csv").read_text().splitlines()
+    assert traj[0] == "auv,t,x,y,z,heading,speed" and len(traj) > 100
+    obs = (out / "obstacles.csv").read_text().splitlines()
+    assert obs[0] == "obstacle,t,x,y,z"
+    assert len(obs) - 1 == 4 * (mission["steps"] + 1)  # every obstacle at every step
+    assert "mission        SUCCESS" in res.stdout
+
+
+def _no_constants(name):
+    raise ValueError(f"non-standard JSON constant {name}")
 
 
 def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text):
@@ -245,3 +266,18 @@ def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text):
     csv_rows = (out / "init_quality.csv").read_text().splitlines()
     assert csv_rows[0].startswith("method,cd_xy") and len(csv_rows) == 5
     assert (out / "init_scatter.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_run_that_does_not_reach_its_goals_exits_3_with_the_reason(tmp_path, small_scenario_text):
+    scen = tmp_path / "short.toml"
+    scen.write_text(small_scenario_text + "\n[mission]\nmax_duration = 5.0\n", encoding="utf-8")
+    out = tmp_path / "run"
+    res = auvfleet(
+        "run", str(scen), "--particles", "20", "--iterations", "20", "--no-figures",
+        "--out", str(out),
+    )  # fmt: skip
+    assert res.returncode == 3, res.stderr
+    assert "unreached goal: a" in res.stderr and "Traceback" not in res.stderr
+    doc = json.loads((out / "result.json").read_text())
+    assert doc["mission"]["reached"] == {"a": False, "b": False}
+    assert doc["mission"]["sim_time"] == pytest.approx(5.0)

@@ -54,34 +54,7 @@ def _parser() -> argparse.ArgumentParser:
 
     plan = sub.add_parser("plan", help="plan all AUVs' global paths with one optimizer")
     _add_scenario_argument(plan)
-    plan.add_argument(
-        "--algorithm",
-        default=None,
-        metavar="NAME",
-        help="a registered optimizer (default: the scenario's planner.algorithm)",
-    )
-    plan.add_argument("--seed", type=_seed, default=0, help="seed of the optimizer (default 0)")
-    plan.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
-    plan.add_argument(
-        "--particles",
-        type=_positive_int,
-        default=None,
-        help="population size (default: the scenario's planner.particles)",
-    )
-    plan.add_argument(
-        "--iterations",
-        type=_positive_int,
-        default=None,
-        help="iterations (default: the scenario's planner.iterations)",
-    )
-    plan.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="an optimizer parameter, e.g. --param w=0.6 (repeatable)",
-    )
-    plan.add_argument("--no-figures", action="store_true", help="write the data files only")
+    _add_plan_options(plan)
 
     init = sub.add_parser(
         "init-quality", help="compare the initialisations of IMOPSO (the paper's Figs 3-5)"
@@ -102,10 +75,45 @@ def _parser() -> argparse.ArgumentParser:
     )
     init.add_argument("--no-figures", action="store_true", help="write the data files only")
 
-    run = sub.add_parser("run", help="the main job: build the environment of a scenario")
+    run = sub.add_parser(
+        "run", help="the main job: plan the fleet, fly the mission, write results and figures"
+    )
     _add_scenario_argument(run)
-    _add_common_run_options(run)
+    _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
     return parser
+
+
+def _add_plan_options(p: argparse.ArgumentParser, seed_help: str = "") -> None:
+    p.add_argument(
+        "--algorithm",
+        default=None,
+        metavar="NAME",
+        help="a registered optimizer (default: the scenario's planner.algorithm)",
+    )
+    p.add_argument(
+        "--seed", type=_seed, default=0, help=seed_help or "seed of the optimizer (default 0)"
+    )
+    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    p.add_argument(
+        "--particles",
+        type=_positive_int,
+        default=None,
+        help="population size (default: the scenario's planner.particles)",
+    )
+    p.add_argument(
+        "--iterations",
+        type=_positive_int,
+        default=None,
+        help="iterations (default: the scenario's planner.iterations)",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an optimizer parameter, e.g. --param w=0.6 (repeatable)",
+    )
+    p.add_argument("--no-figures", action="store_true", help="write the data files only")
 
 
 def _add_scenario_argument(p: argparse.ArgumentParser) -> None:
@@ -310,13 +318,12 @@ def _cmd_env(args) -> int:
     return EXIT_OK
 
 
-def _cmd_plan(args) -> int:
-    from auvfleet.environment.build import build_environment
+def _plan(args, loaded: LoadedScenario, env, out: Path):
+    """Plan the scenario's fleet as ``args`` say and write the plan's files."""
     from auvfleet.io.plan_export import write_paths_csv, write_plan_json
     from auvfleet.planning.optimizers import available
     from auvfleet.planning.plan import plan_fleet
 
-    loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
     algorithm = args.algorithm or scenario.planner.algorithm
     if algorithm not in available():
@@ -327,8 +334,6 @@ def _cmd_plan(args) -> int:
     for key in ("particles", "iterations"):
         if getattr(args, key) is not None:
             params[key] = getattr(args, key)
-    out = _out_dir(args.out)
-    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
     try:
         result = plan_fleet(
             scenario,
@@ -350,6 +355,16 @@ def _cmd_plan(args) -> int:
         plot_plan_3d(env, scenario, result, out / "plan_3d.png")
         plot_convergence(result, out / "convergence.png")
         written += [out / "plan_top.png", out / "plan_3d.png", out / "convergence.png"]
+    return result, algorithm, written
+
+
+def _cmd_plan(args) -> int:
+    from auvfleet.environment.build import build_environment
+
+    loaded = load_scenario(args.scenario)
+    out = _out_dir(args.out)
+    env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights)
+    result, _, written = _plan(args, loaded, env, out)
     _print_plan_summary(result, written)
     if not result.feasible:
         print(f"infeasible plan: {len(result.violations)} violations", file=sys.stderr)
@@ -464,11 +479,130 @@ def _cmd_init_quality(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    summary, written, build_s = _write_environment(args)
-    _print_environment_summary(summary, written, build_s)
-    # Planning and simulation arrive with later versions; this run does not pretend to them.
-    print("planning       not available in this version: the run built the environment only")
+    """Plan, fly, judge and show one mission (the main job)."""
+    from auvfleet.environment.build import build_environment
+    from auvfleet.io.environment_export import write_environment_json, write_environment_npz
+    from auvfleet.io.mission_export import (
+        write_obstacles_csv,
+        write_result_json,
+        write_trajectories_csv,
+    )
+    from auvfleet.io.plan_export import plan_document
+    from auvfleet.mission.simulate import run_mission
+
+    wall0 = time.perf_counter()
+    loaded = load_scenario(args.scenario)
+    scenario = loaded.scenario
+    out = _out_dir(args.out)
+    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
+    written = [out / "environment.json", out / "environment.npz"]
+    write_environment_json(written[0], env, scenario)
+    write_environment_npz(written[1], env)
+    plan, algorithm, plan_files = _plan(args, loaded, env, out)
+    written += plan_files
+    _print_plan_summary(plan, [])
+    if not plan.feasible:
+        for path in written:
+            print(f"wrote          {path}")
+        print(
+            f"no mission flown: the global plan is infeasible ({len(plan.violations)} violations)",
+            file=sys.stderr,
+        )
+        print(plan.validation.summary(), file=sys.stderr)
+        return EXIT_NOT_SUCCESS
+    result = run_mission(
+        scenario, env, plan, seed=args.seed, algorithm=algorithm, progress=_mission_progress()
+    )
+    mission_files = [out / "result.json", out / "trajectories.csv", out / "obstacles.csv"]
+    write_result_json(mission_files[0], plan_document(plan), result)
+    write_trajectories_csv(mission_files[1], result)
+    write_obstacles_csv(mission_files[2], result)
+    written += mission_files
+    if not args.no_figures:
+        from auvfleet.viz.mission_figures import (
+            plot_mission_3d,
+            plot_mission_timeline,
+            plot_mission_top,
+        )
+        from auvfleet.viz.plan_figures import auv_colours
+
+        figures = [out / n for n in ("mission_top.png", "mission_3d.png", "mission_timeline.png")]
+        plot_mission_top(env, scenario, result, figures[0])
+        plot_mission_3d(env, scenario, result, figures[1])
+        plot_mission_timeline(
+            result,
+            scenario.safety.d_safe,
+            figures[2],
+            delta_min=scenario.safety.delta_min,
+            colours=auv_colours(scenario),
+        )
+        written += figures
+    _print_mission_summary(result, time.perf_counter() - wall0)
+    for path in written:
+        print(f"wrote          {path}")
+    if not result.success:
+        for line in _mission_failures(result):
+            print(line, file=sys.stderr)
+        return EXIT_NOT_SUCCESS
     return EXIT_OK
+
+
+def _mission_progress():
+    """A one-line progress bar of simulated time on stderr, only when it is a terminal."""
+    if not sys.stderr.isatty():
+        return None
+    width = 30
+
+    def show(t: float, t_max: float, arrived: int, fleet: int) -> None:
+        done = min(1.0, t / t_max) if t_max > 0 else 1.0
+        bar = "#" * round(done * width)
+        print(
+            f"\r  mission [{bar:<{width}}] t {t:6.1f} s  arrived {arrived}/{fleet}",
+            end="\n" if arrived == fleet else "",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    return show
+
+
+def _print_mission_summary(result, wall_s: float) -> None:
+    m = result.metrics
+    reached = sum(result.reached.values())
+    verdict = "SUCCESS" if result.success else "FAILED"
+    print(
+        f"mission        {verdict}: {reached}/{len(result.reached)} AUVs reached their goals, "
+        f"{len(result.collisions)} collisions"
+    )
+    arrivals = ", ".join(
+        f"{n} {t:.1f} s" if t is not None else f"{n} -" for n, t in result.arrival_times.items()
+    )
+    print(f"arrivals       {arrivals}")
+    print(
+        f"margins        clearance {m['min_clearance']:.2f} m, altitude {m['min_altitude']:.2f} m,"
+        f" separation {m['min_separation']:.2f} m, moving obstacles "
+        f"{m['min_obstacle_distance']:.2f} m"
+    )
+    print(
+        f"deviation      max {m['max_deviation']:.1f} m, mean {m['mean_deviation']:.1f} m; "
+        f"{m['replans']} re-plans, {m['recoveries']} recoveries"
+    )
+    print(
+        f"simulated      {m['sim_time']:.1f} s in {m['steps']} steps, {m['wall_time']:.2f} s "
+        f"wall ({m['sim_time'] / max(m['wall_time'], 1e-9):.0f}x real time); run {wall_s:.1f} s"
+    )
+
+
+def _mission_failures(result) -> list[str]:
+    lines = [f"unreached goal: {n}" for n, ok in result.reached.items() if not ok]
+    lines += [
+        f"collision: {c.auv} with {c.with_} ({c.kind}) at t = {c.t:.1f} s, "
+        f"({c.position[0]:.1f}, {c.position[1]:.1f}, {c.position[2]:.1f})"
+        for c in result.collisions[:10]
+    ]
+    if len(result.collisions) > 10:
+        lines.append(f"... and {len(result.collisions) - 10} more collisions")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -497,10 +497,7 @@ def dwa_step(
         for nb in band:
             d = _norm(P - nb.intent[None, :steps]).min(axis=1)
             vi = (P[:, 0] - state.position) / dt
-            collab += (
-                1.0 / np.maximum(d, 1e-6) ** 2
-                + _norm(vi - nb.velocity) / limits.max_speed
-            )
+            collab += 1.0 / np.maximum(d, 1e-6) ** 2 + _norm(vi - nb.velocity) / limits.max_speed
         cost = cost + cfg.collab_weight * _normalise(collab, admissible)
     cost = np.where(admissible, cost, np.inf)
     best = int(np.argmin(cost))

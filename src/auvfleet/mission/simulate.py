@@ -135,6 +135,7 @@ def run_mission(
     seed: int = 0,
     algorithm: str = "imopso",
     progress: Callable[[float, float, int, int], None] | None = None,
+    initial_headings=None,
 ) -> MissionResult:
     """Fly ``plan`` in ``env`` and judge the executed trajectories independently.
 
@@ -150,6 +151,8 @@ def run_mission(
         Global planner used for re-planning.
     progress : callable, optional
         ``progress(sim_time, max_time, arrived, fleet_size)`` after every step.
+    initial_headings : array_like, shape (M,), optional
+        Yaw of each AUV at the start [rad]; by default along its reference path.
 
     Returns
     -------
@@ -179,6 +182,7 @@ def run_mission(
         jerk_limit=ms.jerk_limit,
         d_safe=safety.d_safe,
         eta=ms.separation_eta,
+        max_delay=ms.max_departure_delay,
     )
     routes = [_route(env, smooth.points[m], smooth.t[m], scenario) for m in range(M)]
     global_paths = [np.asarray(p.points, dtype=np.float64) for p in plan.paths]
@@ -186,10 +190,11 @@ def run_mission(
     planned_end = max(float(r.t[-1]) for r in routes)
     t_max = ms.max_duration if ms.max_duration is not None else 3.0 * planned_end + 60.0
 
-    states = [
-        VehicleState(position=starts[m].copy(), heading=_initial_heading(routes[m].points))
-        for m in range(M)
-    ]
+    if initial_headings is None:
+        headings = [_initial_heading(routes[m].points) for m in range(M)]
+    else:
+        headings = [float(h) for h in np.asarray(initial_headings, dtype=np.float64).reshape(M)]
+    states = [VehicleState(position=starts[m].copy(), heading=headings[m]) for m in range(M)]
     dyn = env.dynamic
     ostate = dyn.initial_state()
     tracker = ObstacleTracker(
@@ -214,6 +219,9 @@ def run_mission(
     recoveries = np.zeros(M, dtype=np.int64)
     in_band = np.zeros(M, dtype=bool)
     rho = np.full(M, np.nan)
+    lookahead = np.array(
+        [max(2.0 * ms.goal_tolerance, lim.max_speed * cfg.horizon * dt) for lim in limits]
+    )
     events: list[dict] = []
 
     rows_t, rows_pos, rows_head, rows_speed, rows_active = [], [], [], [], []
@@ -336,9 +344,11 @@ def run_mission(
             if arc > best_arc[m] + 0.5:
                 best_arc[m] = arc
                 last_progress_t[m] = t
-            # Pursue the next local goal once it is close or already passed along the path.
+            # Pursue the next local goal once the current one is within the horizon's reach
+            # (so no rollout overshoots its goal and the vehicle does not slow down at every
+            # segmentation point) or already passed along the path.
             while route.segment < len(route.seg_idx) - 1 and (
-                np.linalg.norm(st.position - route.local_goal) < 2.0 * ms.goal_tolerance
+                np.linalg.norm(st.position - route.local_goal) < lookahead[m]
                 or best_arc[m] >= route.arc[route.seg_idx[route.segment]]
             ):
                 route.segment += 1

@@ -51,6 +51,9 @@ class SmoothedFleet:
     jerk_ok, geometry_ok, separation_ok : bool
     min_separation_margin : float
         Least ‖Q_i − Q_j‖ − (d_safe + η‖v_rel‖) over pairs and times [m] (inf for one AUV).
+    trajectories : list of callable
+        Q_i(t): the smoothed position (..., 3) of each AUV at times t (delay and time
+        scale included; held at the start before departure, at the goal after arrival).
     """
 
     points: list[np.ndarray]
@@ -63,11 +66,15 @@ class SmoothedFleet:
     geometry_ok: bool
     separation_ok: bool
     min_separation_margin: float
+    trajectories: list = None
 
 
 def _fit(t: np.ndarray, points: np.ndarray, lam: float) -> list[BSpline]:
+    # Heavy weights at the ends keep the start and the goal where they are.
     span = max(float(t[-1] - t[0]), 1e-9)
-    return [make_smoothing_spline(t, points[:, c], lam=lam * span**3) for c in range(3)]
+    w = np.ones(t.size)
+    w[[0, -1]] = 1e6
+    return [make_smoothing_spline(t, points[:, c], w=w, lam=lam * span**3) for c in range(3)]
 
 
 def max_jerk(splines: list[BSpline], t: np.ndarray) -> float:
@@ -78,7 +85,8 @@ def max_jerk(splines: list[BSpline], t: np.ndarray) -> float:
 
 
 def smooth_path(env, t, points, jerk_limit: float, tolerance: float = 0.25):
-    """One AUV: (points (S, 3), t (S,), λ, time scale, max jerk, geometry ok).
+    """One AUV: (points (S, 3), t (S,), λ, time scale, max jerk, geometry ok, splines of the
+    planned time, first and last planned time).
 
     ``points`` keep their first and last sample (start and goal) exactly.
     """
@@ -92,7 +100,7 @@ def smooth_path(env, t, points, jerk_limit: float, tolerance: float = 0.25):
     for lam in _LAMBDA_LADDER:
         if lam == 0.0:
             q = points.copy()
-            splines = [make_smoothing_spline(t, points[:, c], lam=1e-12) for c in range(3)]
+            splines = _fit(t, points, 1e-12)
         else:
             splines = _fit(t, points, lam)
             q = np.stack([s(t) for s in splines], axis=-1)
@@ -107,18 +115,26 @@ def smooth_path(env, t, points, jerk_limit: float, tolerance: float = 0.25):
             break
     geometry_ok = chosen is not None
     if chosen is None:  # not even interpolation keeps the geometry: keep the plan as it is
-        chosen = (
-            0.0,
-            points.copy(),
-            [make_smoothing_spline(t, points[:, c], lam=1e-12) for c in range(3)],
-        )
+        chosen = (0.0, points.copy(), _fit(t, points, 1e-12))
     lam, q, splines = chosen
     jerk = max_jerk(splines, t)
     scale = 1.0
     if jerk > jerk_limit:
         scale = (jerk / jerk_limit) ** (1.0 / 3.0) * (1.0 + 1e-6)
         jerk = jerk / scale**3
-    return q, t * scale, lam, scale, jerk, geometry_ok
+    return q, t * scale, lam, scale, jerk, geometry_ok, splines, float(t[0]), float(t[-1])
+
+
+class _Trajectory:
+    """Q(t) of one smoothed path: splines of planned time, stretched and delayed."""
+
+    def __init__(self, splines, t0: float, t1: float, scale: float, delay: float):
+        self.splines, self.t0, self.t1 = splines, t0, t1
+        self.scale, self.delay = scale, delay
+
+    def __call__(self, t):
+        tau = np.clip((np.asarray(t, dtype=np.float64) - self.delay) / self.scale, self.t0, self.t1)
+        return np.stack([s(tau) for s in self.splines], axis=-1)
 
 
 def _separation_margin(tracks, d_safe: float, eta: float, step: float = 0.5) -> np.ndarray:
@@ -193,4 +209,7 @@ def smooth_fleet(
         geometry_ok=bool(all(r[5] for r in results)),
         separation_ok=worst >= 0.0,
         min_separation_margin=worst,
+        trajectories=[
+            _Trajectory(r[6], r[7], r[8], r[3], float(delays[i])) for i, r in enumerate(results)
+        ],
     )

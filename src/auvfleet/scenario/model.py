@@ -354,6 +354,8 @@ class Mission(_Section):
     """Steps between ARIMA refits of an obstacle's velocity series."""
     separation_eta: NonNegativeFloat = 0.5
     """η of the smoothing check ‖Q_i − Q_j‖ ≥ d_safe + η·‖v_rel‖ [s]."""
+    max_departure_delay: NonNegativeFloat = 60.0
+    """Latest departure the smoothing may give an AUV to keep its separation [s]."""
     deviation_marker: PositiveFloat = 3.0
     """Executed points farther than this from the global path are marked [m]."""
 
