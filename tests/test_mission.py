@@ -243,6 +243,7 @@ def test_recovery_brakes_and_climbs_when_nothing_is_admissible():
     assert w == pytest.approx(limits.max_vertical_accel * 0.5)  # and starting to climb
 
 
+@pytest.mark.filterwarnings("ignore:Provided `endog` series has been differenced")
 def test_tracker_forecast_matches_statsmodels_on_the_observed_series():
     extra = """
 [dynamic]
@@ -264,7 +265,8 @@ waypoints = [[100.0, 60.0, 25.0], [40.0, 20.0, 25.0]]
         hazards = tracker.predict(state)
         state = dyn.step(state, 0.5, rng)
     observed = np.stack(tracker._vel)[:, 0, 0]  # the x velocity the fleet saw
-    fit = ARIMA(observed[-60:], order=(1, 1, 0), trend="n").fit()
+    # The tracker fits gap-free windows by Hannan–Rissanen, as statsmodels does here.
+    fit = ARIMA(observed[-60:], order=(1, 1, 0), trend="n").fit(method="hannan_rissanen")
     expected_v = fit.forecast(10)
     # Positions integrate the forecast velocities (trapezoid) from the last observation.
     v_prev = np.concatenate([[observed[-1]], expected_v[:-1]])

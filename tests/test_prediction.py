@@ -419,3 +419,19 @@ def test_collision_probability_matches_monte_carlo():
         p = float(collision_probability(mu, sigma, auv, radius))
         assert abs(p - mc) < 0.02 * max(mc, 1e-2) + 3 * np.sqrt(mc * (1 - mc) / n), (p, mc)
         assert abs(p - mc) < 0.02
+
+
+def test_joint_series_forecast_equals_one_series_per_obstacle():
+    rng = np.random.default_rng(11)
+    T, n = 80, 3
+    v = np.cumsum(rng.normal(0.0, 0.05, (T, n, 3)), axis=0) + rng.normal(0.0, 0.5, (1, n, 3))
+    v[30:45, 1] = np.nan  # one obstacle out of sight for a while
+    p = np.cumsum(np.nan_to_num(v) * 0.5, axis=0)
+    p[30:45, 1] = np.nan
+    per = predict_obstacles(p, v, 0.5, 10, forecaster=ArimaForecaster(), alpha=1.0)
+    joint = predict_obstacles(
+        p, v, 0.5, 10, forecaster=ArimaForecaster(), alpha=1.0, joint_key="all"
+    )
+    np.testing.assert_allclose(joint.positions, per.positions, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(joint.position_std, per.position_std, rtol=0, atol=1e-9)
+    assert joint.methods == per.methods

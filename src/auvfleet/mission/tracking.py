@@ -12,6 +12,8 @@ applied in between), blended with the noise-free physics prior.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from auvfleet.environment.dynamic import DynamicObstacles, ObstacleState
@@ -41,6 +43,8 @@ class ObstacleTracker:
         An obstacle unseen for longer than this is no longer predicted [s].
     history : int
         Rows kept for the forecaster.
+    fit_method : str
+        ARIMA estimation method for windows without gaps (see :class:`ArimaForecaster`).
     """
 
     def __init__(
@@ -55,6 +59,7 @@ class ObstacleTracker:
         refit_every: int = 40,
         memory: float = 10.0,
         history: int = 120,
+        fit_method: str = "hannan_rissanen",
     ):
         self.obstacles = obstacles
         self.dt = float(dt)
@@ -64,7 +69,11 @@ class ObstacleTracker:
         self.velocity_noise = float(velocity_noise)
         self.memory_steps = max(1, round(memory / dt))
         self.history = int(history)
-        self.forecaster = ArimaForecaster(refit_every=refit_every, max_history=history)
+        # Hannan–Rissanen fits of the pure AR order (1, 1, 0) cost a third of the exact MLE
+        # (ArimaForecaster's notes); windows with gaps fall back to the state-space MLE.
+        self.forecaster = ArimaForecaster(
+            refit_every=refit_every, max_history=history, fit_method=fit_method
+        )
         n = len(obstacles)
         self._pos: list[np.ndarray] = []
         self._vel: list[np.ndarray] = []
@@ -108,29 +117,28 @@ class ObstacleTracker:
                 self.obstacles.radii,
                 np.full((n, 3), np.nan),
             )
-        # Forecast only obstacles seen lately: the others stay NaN (not hazards).
-        idx = np.flatnonzero(recent)
-        # The whole (append-only) history: the forecaster detects the new rows itself and
-        # windows its fits to ``history`` rows.
-        hp = np.stack(self._pos)[:, idx]
-        hv = np.stack(self._vel)[:, idx]
-        prior = PhysicsPrior.from_obstacles(self.obstacles, state.targets, index=idx)
-        pred = predict_obstacles(
-            hp,
-            hv,
-            self.dt,
-            self.horizon,
-            physics_model=prior,
-            alpha=self.alpha,
-            forecaster=self.forecaster,
-            keys=[self.obstacles.names[i] for i in idx],
-            position_noise=self.position_noise,
-        )
-        positions = np.full((self.horizon, n, 3), np.nan)
-        std = np.full((self.horizon, n), np.nan)
-        positions[:, idx] = pred.positions
-        std[:, idx] = pred.position_std
+        # All obstacles as one series (append-only, one forecaster call); only those seen
+        # lately are hazards, the others stay NaN.
+        hp = np.stack(self._pos)
+        hv = np.stack(self._vel)
+        prior = PhysicsPrior.from_obstacles(self.obstacles, state.targets)
+        with warnings.catch_warnings():
+            # statsmodels' fits on short noisy windows divide by zero in their diagnostics
+            # (numerical, not a failure: failed fits are caught and counted).
+            warnings.simplefilter("ignore", RuntimeWarning)
+            pred = predict_obstacles(
+                hp,
+                hv,
+                self.dt,
+                self.horizon,
+                physics_model=prior,
+                alpha=self.alpha,
+                forecaster=self.forecaster,
+                position_noise=self.position_noise,
+                joint_key="obstacles",
+            )
+        positions = np.where(recent[None, :, None], pred.positions, np.nan)
+        std = np.where(recent[None, :], pred.position_std, np.nan)
         # The estimate of "now": one step back from the first predicted position.
-        now = np.full((n, 3), np.nan)
-        now[idx] = pred.positions[0] - pred.velocities[0] * self.dt
+        now = np.where(recent[:, None], pred.positions[0] - pred.velocities[0] * self.dt, np.nan)
         return Hazards(positions, std, self.obstacles.radii, now)

@@ -882,6 +882,7 @@ def predict_obstacles(
     *,
     keys: Sequence[Hashable] | None = None,
     position_noise: float = 0.0,
+    joint_key: Hashable | None = None,
 ) -> ObstaclePrediction:
     """Predict observed moving obstacles ``steps`` steps ahead (SPEC §5.3).
 
@@ -918,6 +919,11 @@ def predict_obstacles(
     position_noise : float
         Standard deviation of the last observed position [m] (sensor noise), added in
         quadrature to ``position_std``.
+    joint_key : hashable, optional
+        Forecast all obstacles' velocity components as ONE series of 3·N columns under this
+        key (``keys`` is then unused): each column keeps its own model and the forecasts
+        are the same, but one forecaster call replaces N — the cheap way for a simulator
+        that observes the same N obstacles every step (NaN where one is out of sight).
 
     Returns
     -------
@@ -974,7 +980,11 @@ def predict_obstacles(
     arima = np.empty((steps, n, 3))
     arima_var = np.empty((steps, n, 3))
     methods = []
-    for i in range(n):
+    if joint_key is not None:
+        f = fc.forecast(V.reshape(V.shape[0], 3 * n), steps, key=joint_key)
+        arima[:], arima_var[:] = f.mean.reshape(steps, n, 3), f.variance.reshape(steps, n, 3)
+        methods = [tuple(f.methods[3 * i : 3 * i + 3]) for i in range(n)]
+    for i in range(n if joint_key is None else 0):
         f = fc.forecast(V[:, i, :], steps, key=keys[i])
         arima[:, i], arima_var[:, i] = f.mean, f.variance
         methods.append(f.methods)

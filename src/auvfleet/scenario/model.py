@@ -350,7 +350,7 @@ class Mission(_Section):
         0.05,
     )
     """Standard deviations of observed obstacle position [m] and velocity [m/s]."""
-    arima_refit: PositiveInt = 40
+    arima_refit: PositiveInt = 60
     """Steps between ARIMA refits of an obstacle's velocity series."""
     separation_eta: NonNegativeFloat = 0.5
     """η of the smoothing check ‖Q_i − Q_j‖ ≥ d_safe + η·‖v_rel‖ [s]."""
