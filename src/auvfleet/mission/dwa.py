@@ -84,6 +84,9 @@ class DWAConfig:
         θ_safe at zero density [rad] (30°); scaled by 1 + ρ_obs/ρ_max.
     collision_threshold : float
         Collision probability above which the speed correction of §5.3 applies.
+    recovery_tie : float
+        A recovery prefers braking and climbing unless another candidate keeps this much
+        farther inside the hard constraints [m].
     """
 
     samples: int = 50
@@ -91,7 +94,7 @@ class DWAConfig:
     vertical_levels: int = 3
     yaw_resolution: float = 0.1
     weight_rates: tuple[float, float, float, float] = (0.5, 1.0, 0.3, 0.7)
-    progress_scale: float = 5.0
+    progress_scale: float = 1.0
     k_speed: float = 1.0
     k_yaw: float = 1.0
     epsilon: float = 0.1
@@ -102,6 +105,7 @@ class DWAConfig:
     collab_weight: float = 0.25
     theta_safe: float = math.radians(30.0)
     collision_threshold: float = 0.5
+    recovery_tie: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -548,17 +552,31 @@ def _speed_correction(
 
 
 def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt, weights, band):
-    """Brake and climb: towards zero speed and the highest vertical speed that keeps
-    below the surface margin, at the limits; of the yaw rates the one whose rollout
-    stays farthest inside the hard constraints (it may still be inadmissible: the caller
-    logs the recovery either way)."""
+    """Recovery when nothing is admissible: brake and climb — towards zero speed and the
+    highest vertical speed that keeps below the surface margin, at the limits — unless
+    some sampled candidate keeps clearly farther inside the hard constraints (braking in
+    the path of an obstacle that is overtaking the vehicle is the worst thing to do).
+
+    Candidates are the brake-and-climb rollouts over seven yaw rates and every sampled
+    target; the one whose rollout stays farthest inside the hard constraints wins, the
+    brake-and-climb set on near ties (within ``recovery_tie`` metres). The choice may
+    still be inadmissible: the caller logs the recovery either way.
+    """
     w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * dt)
     w = float(np.clip(w_top, lo[2], hi[2]))
     omegas = np.linspace(lo[1], hi[1], 7)
-    brake = np.stack([np.full_like(omegas, lo[0]), omegas, np.full_like(omegas, w)], axis=1)
-    rb = _roll(env, t, state, limits, brake, dt, cfg.horizon, cfg)
-    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety)
-    best = int(np.argmax(slack.total))
+    brake = np.stack([np.zeros_like(omegas), omegas, np.full_like(omegas, w)], axis=1)
+    targets = np.concatenate([brake, sample_controls(
+        lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution,
+        extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
+    )])  # fmt: skip
+    rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg)
+    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety).total
+    n_brake = brake.shape[0]
+    best_brake = int(np.argmax(slack[:n_brake]))
+    best_any = int(np.argmax(slack))
+    best = best_any if slack[best_any] > slack[best_brake] + cfg.recovery_tie else best_brake
+    d_dyn = rb.controls[best, :, 0].max() * safety.t_resp + safety.delta_min
     return Decision(
         control=rb.first[best].copy(),
         rollout=rb.positions[best],
@@ -567,5 +585,5 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         recovery=True,
         cooperative=bool(band),
         weights=weights,
-        d_safe_dynamic=float(slack.d_dyn[best]),
+        d_safe_dynamic=float(d_dyn),
     )

@@ -223,6 +223,13 @@ def _phi(gap: np.ndarray, width: float) -> np.ndarray:
     return np.clip((width - gap) / width, 0.0, 1.0) ** 2
 
 
+def planning_box(bounds: np.ndarray, margin: float) -> np.ndarray:
+    """The domain box (3, 2) [m] shrunk by ``margin`` on every face: what the planner
+    treats as inside, so that the validator's exact box check holds between samples."""
+    b = np.asarray(bounds, dtype=np.float64)
+    return np.stack([b[:, 0] + margin, b[:, 1] - margin], axis=1)
+
+
 def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) -> FleetTerms:
     """All terms for paths (P, M, S, 3), in plain numpy (the readable reference).
 
@@ -242,7 +249,8 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     else:
         clearance = np.full(altitude.shape, np.inf)
         threat_solids = np.zeros((n_p, n_m))
-    lo, hi = env.bounds[:, 0], env.bounds[:, 1]
+    box = planning_box(env.bounds, s.clearance_margin)
+    lo, hi = box[:, 0], box[:, 1]
     below_band = _phi(altitude, s.altitude_min[None, :, None])
     above_band = np.clip((altitude - s.altitude_max[None, :, None]) / s.delta_min, 0.0, 1.0) ** 2
     threat = threat_solids + (below_band + above_band).sum(axis=-1)

@@ -26,6 +26,7 @@ from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
     penalty_parts,
+    planning_box,
     topology_pairs,
     total_fitness,
 )
@@ -113,6 +114,9 @@ class FleetPathProblem:
         )
         self._current = as_gridded(env.current_field).kernel_arrays()
         self._solids = (env.obstacles._cyl, env.obstacles._cub)
+        # The domain box less the clearance margin: a spline sampled at S points can bulge
+        # past a face between two samples that are just inside it.
+        self._box = planning_box(env.bounds, settings.clearance_margin)
         comm = np.zeros((self.n_auvs, self.n_auvs), dtype=np.uint8)
         for i, j in settings.pairs:
             comm[i, j] = comm[j, i] = 1
@@ -181,7 +185,7 @@ class FleetPathProblem:
             s.energy_alpha,
             s.energy_beta,
             s.energy_gamma,
-            self.env.bounds,
+            self._box,
             *self._terrain,
             *self._solids,
             *self._current,

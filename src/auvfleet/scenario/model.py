@@ -291,7 +291,7 @@ class Planner(_Section):
     altitude_margin: NonNegativeFloat = 1.0
     """Samples closer than this to the seabed count as violations [m] (see below)."""
     clearance_margin: NonNegativeFloat = 0.5
-    """Samples closer than this to a solid count as violations [m]."""
+    """Samples closer than this to a solid or to a face of the domain count as violations [m]."""
     separation_margin: NonNegativeFloat = 0.5
     """AUVs closer than d_safe + this on the time grid count as violations [m].
 

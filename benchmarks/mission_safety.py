@@ -1,0 +1,82 @@
+"""Safety of the whole mission over many seeds: collisions, separation, goal reach.
+
+Run:  python benchmarks/mission_safety.py [--seeds 20] [--scenarios default,stress]
+          [--algorithm imopso]
+
+For every scenario and seed s = 0 … N−1: plan with the algorithm (seed s), fly the
+mission (seed s: obstacle motion, sensor noise, re-planning), and let the independent
+validator judge the executed trajectories against the seabed, the solids, the domain, the
+other AUVs (d_safe) and the moving obstacles. Prints one Markdown table per scenario, one
+row per seed, and a summary line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from collections import Counter
+
+from auvfleet.environment.build import build_environment
+from auvfleet.mission.simulate import run_mission
+from auvfleet.planning.plan import plan_fleet
+from auvfleet.scenario import load_scenario
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--scenarios", default="default,stress")
+    parser.add_argument("--algorithm", default="imopso")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    print(f"{args.algorithm} plans, seeds 0…{args.seeds - 1}, {time.strftime('%Y-%m-%d')}\n")
+    for name in args.scenarios.split(","):
+        scenario = load_scenario(name).scenario
+        env = build_environment(scenario)
+        d_safe = scenario.safety.d_safe
+        n_obs = len(scenario.dynamic.obstacles)
+        print(f"### {name} (d_safe = {d_safe} m, {n_obs} moving obstacles)\n")
+        print(
+            "| seed | plan | reached | collisions | min separation | min clearance "
+            "| min altitude | min obstacle gap | max deviation | replans | recoveries "
+            "| sim time | wall |"
+        )
+        print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        reached_all = collisions = below_d_safe = infeasible = 0
+        kinds: Counter = Counter()
+        min_sep = float("inf")
+        for seed in range(args.seeds):
+            plan = plan_fleet(scenario, env, algorithm=args.algorithm, seed=seed)
+            if not plan.feasible:
+                infeasible += 1
+                print(f"| {seed} | infeasible | – | – | – | – | – | – | – | – | – | – | – |")
+                continue
+            r = run_mission(scenario, env, plan, seed=seed, algorithm=args.algorithm)
+            m = r.metrics
+            n_reached = sum(r.reached.values())
+            reached_all += n_reached == len(r.reached)
+            collisions += len(r.collisions)
+            kinds.update(c.kind for c in r.collisions)
+            below_d_safe += m["min_separation"] < d_safe
+            min_sep = min(min_sep, m["min_separation"])
+            print(
+                f"| {seed} | feasible | {n_reached}/{len(r.reached)} | {len(r.collisions)} "
+                f"| {m['min_separation']:.2f} m | {m['min_clearance']:.2f} m "
+                f"| {m['min_altitude']:.2f} m | {m['min_obstacle_distance']:.2f} m "
+                f"| {m['max_deviation']:.1f} m | {m['replans']} | {m['recoveries']} "
+                f"| {m['sim_time']:.0f} s | {m['wall_time']:.1f} s |",
+                flush=True,
+            )
+        kinds_text = ", ".join(f"{k} {n}" for k, n in kinds.items()) or "none"
+        print(
+            f"\n**{name}**: {collisions} collisions ({kinds_text}); every AUV reached its goal "
+            f"in {reached_all}/{args.seeds - infeasible} missions; least separation "
+            f"{min_sep:.2f} m ({below_d_safe} missions below d_safe); infeasible plans "
+            f"{infeasible}/{args.seeds}.\n",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
