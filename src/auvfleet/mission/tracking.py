@@ -136,6 +136,7 @@ class ObstacleTracker:
                 forecaster=self.forecaster,
                 position_noise=self.position_noise,
                 joint_key="obstacles",
+                max_gap=self.memory_steps,
             )
         positions = np.where(recent[None, :, None], pred.positions, np.nan)
         std = np.where(recent[None, :], pred.position_std, np.nan)

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles, model_acceleration
+from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 
 __all__ = [
     "ArimaForecaster",
@@ -827,19 +827,58 @@ def physics_rollout(
     k = wps.shape[1]
     tgt = np.zeros(n, np.int64) if targets is None else np.asarray(targets, np.int64).copy()
     counts = np.full(n, k) if waypoint_counts is None else np.asarray(waypoint_counts, np.int64)
-    rows = np.arange(n)
+    r = np.full(n, -np.inf) if radii is None else np.asarray(radii, np.float64).reshape(n)
+    if model.damping_model not in ("linear", "quadratic"):
+        raise ValueError(f"damping_model: unknown model {model.damping_model!r}")
     out_p = np.empty((steps, n, 3))
     out_v = np.empty((steps, n, 3))
-    for s in range(steps):
-        goal = wps[rows, tgt]
-        a = model_acceleration(model, p, v, goal)
-        p = p + v * dt + 0.5 * a * dt * dt
-        v = v + a * dt
-        if radii is not None:
-            reached = np.linalg.norm(goal - p, axis=1) < np.asarray(radii)
-            tgt = np.where(reached, (tgt + 1) % counts, tgt)
-        out_p[s], out_v[s] = p, v
+    _physics_rollout_kernel(
+        p,
+        v,
+        np.ascontiguousarray(wps),
+        tgt,
+        np.ascontiguousarray(counts, dtype=np.int64),
+        r,
+        float(model.tendency_gain),
+        float(model.damping),
+        model.damping_model == "quadratic",
+        float(dt),
+        out_p,
+        out_v,
+    )
     return out_p, out_v
+
+
+@numba.njit(cache=True)
+def _physics_rollout_kernel(
+    p, v, wps, tgt, counts, radii, gain, damping, quadratic, dt, out_p, out_v
+):  # pragma: no cover - jit
+    # The arithmetic of model_acceleration and DynamicObstacles.step without noise, one
+    # compiled loop (the numpy version cost ~0.5 ms per call in the mission loop).
+    steps, n = out_p.shape[0], out_p.shape[1]
+    for i in range(n):
+        px, py, pz = p[i, 0], p[i, 1], p[i, 2]
+        vx, vy, vz = v[i, 0], v[i, 1], v[i, 2]
+        k = tgt[i]
+        for s in range(steps):
+            gx, gy, gz = wps[i, k, 0], wps[i, k, 1], wps[i, k, 2]
+            dx, dy, dz = gx - px, gy - py, gz - pz
+            inv = 1.0 / max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
+            scale = damping * math.sqrt(vx * vx + vy * vy + vz * vz) if quadratic else damping
+            ax = gain * dx * inv - scale * vx
+            ay = gain * dy * inv - scale * vy
+            az = gain * dz * inv - scale * vz
+            px = px + vx * dt + 0.5 * ax * dt * dt
+            py = py + vy * dt + 0.5 * ay * dt * dt
+            pz = pz + vz * dt + 0.5 * az * dt * dt
+            vx = vx + ax * dt
+            vy = vy + ay * dt
+            vz = vz + az * dt
+            ex, ey, ez = gx - px, gy - py, gz - pz
+            if math.sqrt(ex * ex + ey * ey + ez * ez) < radii[i]:
+                k = (k + 1) % counts[i]
+            out_p[s, i, 0], out_p[s, i, 1], out_p[s, i, 2] = px, py, pz
+            out_v[s, i, 0], out_v[s, i, 1], out_v[s, i, 2] = vx, vy, vz
 
 
 # --------------------------------------------------------------------------------------
@@ -883,6 +922,7 @@ def predict_obstacles(
     keys: Sequence[Hashable] | None = None,
     position_noise: float = 0.0,
     joint_key: Hashable | None = None,
+    max_gap: int | None = None,
 ) -> ObstaclePrediction:
     """Predict observed moving obstacles ``steps`` steps ahead (SPEC §5.3).
 
@@ -924,6 +964,9 @@ def predict_obstacles(
         key (``keys`` is then unused): each column keeps its own model and the forecasts
         are the same, but one forecaster call replaces N — the cheap way for a simulator
         that observes the same N obstacles every step (NaN where one is out of sight).
+    max_gap : int, optional
+        An obstacle whose last valid row is more than ``max_gap`` rows old is treated as
+        never observed (NaN prediction) instead of being bridged by the prior.
 
     Returns
     -------
@@ -965,6 +1008,10 @@ def predict_obstacles(
 
     # Last valid state and the gap (rows after it) of each obstacle.
     p_last, gap_p = _last_valid(P)
+    if max_gap is not None:
+        stale = gap_p > max_gap
+        gap_p = np.where(stale, -1, gap_p)
+        p_last[stale] = np.nan
     v_last, _ = _last_valid(V)
     v_last = np.where(np.isfinite(v_last), v_last, 0.0)
     gap = np.where(gap_p < 0, 0, gap_p)
