@@ -435,3 +435,17 @@ def test_joint_series_forecast_equals_one_series_per_obstacle():
     np.testing.assert_allclose(joint.positions, per.positions, rtol=0, atol=1e-9)
     np.testing.assert_allclose(joint.position_std, per.position_std, rtol=0, atol=1e-9)
     assert joint.methods == per.methods
+
+
+def test_non_stationary_hannan_rissanen_estimate_falls_back_to_the_mle():
+    # Increments that grow by 5 % a step: Hannan–Rissanen estimates φ ≈ 1.05 and raises.
+    y = np.cumsum(1.05 ** np.arange(40) + np.random.default_rng(0).normal(0, 0.01, 40))
+    with pytest.raises(ValueError, match="stationary"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ARIMA(y, order=(1, 1, 0), trend="n").fit(method="hannan_rissanen")
+    fc = ArimaForecaster(fit_method="hannan_rissanen")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f = fc.forecast(y, 5)
+    assert f.methods == ("arima",) and np.all(np.isfinite(f.mean))
+    assert fc.n_failed_fits == 0

@@ -261,6 +261,57 @@ def current_at(px, py, pz, tt, geom, zs, ts, uv):  # pragma: no cover - jit
     return u, v
 
 
+@numba.njit(cache=True, inline="always")
+def _bilerp_by_node(uvn, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
+    # _bilerp on the (nt, ny, nx, nl, 2) layout: the same products and sums, in the same order.
+    a = (1.0 - ty) * (1.0 - tx)
+    b = (1.0 - ty) * tx
+    c = ty * (1.0 - tx)
+    d = ty * tx
+    u = a * uvn[it, iy, ix, iz, 0] + b * uvn[it, iy, ix + 1, iz, 0]
+    u += c * uvn[it, iy + 1, ix, iz, 0] + d * uvn[it, iy + 1, ix + 1, iz, 0]
+    v = a * uvn[it, iy, ix, iz, 1] + b * uvn[it, iy, ix + 1, iz, 1]
+    v += c * uvn[it, iy + 1, ix, iz, 1] + d * uvn[it, iy + 1, ix + 1, iz, 1]
+    return u, v
+
+
+@numba.njit(cache=True, inline="always")
+def current_at_by_node(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
+    """:func:`current_at` on the layout of :meth:`LayeredCurrent.kernel_arrays_by_node`.
+
+    ``uvn`` is (nt, ny, nx, nl, 2): the layers of a node are adjacent, so the (z, x) corners
+    of a lookup share cache lines, and a lookup clamped in z or t (weight exactly 0 or 1)
+    reads the one layer or snapshot it uses for both ends of its bracket. Otherwise the
+    arithmetic is :func:`current_at`'s, operation for operation: the values are the same
+    (an end of weight 0 contributes 0·u either way; the stored field is finite).
+    """
+    ny = uvn.shape[1]
+    nx = uvn.shape[2]
+    fx = min(max((px - geom[0]) * geom[1], 0.0), nx - 1.0)
+    fy = min(max((py - geom[2]) * geom[3], 0.0), ny - 1.0)
+    ix = min(int(fx), nx - 2)
+    iy = min(int(fy), ny - 2)
+    tx = fx - ix
+    ty = fy - iy
+    iz0, iz1, wz = _bracket(zs, geom[4], pz)
+    it0, it1, wt = _bracket(ts, geom[5], tt)
+    if wz == 0.0:
+        iz1 = iz0
+    elif wz == 1.0:
+        iz0 = iz1
+    if wt == 0.0:
+        it1 = it0
+    elif wt == 1.0:
+        it0 = it1
+    u00, v00 = _bilerp_by_node(uvn, it0, iz0, iy, ix, ty, tx)
+    u01, v01 = _bilerp_by_node(uvn, it0, iz1, iy, ix, ty, tx)
+    u10, v10 = _bilerp_by_node(uvn, it1, iz0, iy, ix, ty, tx)
+    u11, v11 = _bilerp_by_node(uvn, it1, iz1, iy, ix, ty, tx)
+    u = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
+    v = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
+    return u, v
+
+
 def as_gridded(field) -> LayeredCurrent:
     """A :class:`LayeredCurrent` for ``field``: itself, or the analytic field sampled on its
     snapshot grid (what compiled kernels can look up)."""
@@ -575,6 +626,21 @@ class LayeredCurrent:
         (nt, nl, ny, nx, 2). Use with :func:`current_at` inside a jitted loop.
         """
         return self._geometry, self.layers_z, self.t, self._uv
+
+    def kernel_arrays_by_node(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """As :meth:`kernel_arrays`, with ``uv`` laid out (nt, ny, nx, nl, 2).
+
+        For :func:`current_at_by_node`: a path looks up nodes close to the last ones at a
+        slowly advancing time, and with the layers of a node side by side it touches about a
+        fifth fewer cache lines of the (large) field. The copy is made once and kept.
+        """
+        return self._geometry, self.layers_z, self.t, self._uv_by_node
+
+    @cached_property
+    def _uv_by_node(self) -> NDArray[np.float64]:
+        uvn = np.ascontiguousarray(self._uv.transpose(0, 2, 3, 1, 4))
+        uvn.flags.writeable = False
+        return uvn
 
     def snapshots(self) -> dict[str, NDArray[np.float64]]:
         """The stored field for export: fresh, writable copies.

@@ -609,9 +609,15 @@ class ArimaForecaster:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                results = ARIMA(column, order=self.order, trend=self.trend).fit(
-                    method=method, **kwargs
-                )
+                model = ARIMA(column, order=self.order, trend=self.trend)
+                try:
+                    results = model.fit(method=method, **kwargs)
+                except ValueError as exc:
+                    # Hannan–Rissanen & co. raise when their estimate is non-stationary;
+                    # the state-space MLE enforces stationarity itself.
+                    if method == "statespace" or "stationary" not in str(exc):
+                        raise
+                    results = model.fit(method="statespace")
                 fr = results.filter_results
                 ok = bool(
                     np.isfinite(results.params).all()
