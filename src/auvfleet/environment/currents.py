@@ -630,9 +630,10 @@ class LayeredCurrent:
     def kernel_arrays_by_node(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
         """As :meth:`kernel_arrays`, with ``uv`` laid out (nt, ny, nx, nl, 2).
 
-        For :func:`current_at_by_node`: a path looks up nodes close to the last ones at a
-        slowly advancing time, and with the layers of a node side by side it touches about a
-        fifth fewer cache lines of the (large) field. The copy is made once and kept.
+        For :func:`current_at_by_node`. A path looks up nodes close to its last ones at a
+        slowly advancing time; with the layers of a node side by side (and a clamped bracket
+        read at one end only) a planner's swarm misses the cache about a quarter less often
+        in this large field. The copy is made once and kept.
         """
         return self._geometry, self.layers_z, self.t, self._uv_by_node
 

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import current_at
+from auvfleet.environment.currents import current_at_by_node
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 
@@ -49,6 +49,10 @@ def sample_paths_kernel(ctrl, basis, out):  # pragma: no cover - jit
 
 @numba.njit(cache=True, inline="always")
 def _phi(gap, width):  # pragma: no cover - jit
+    if width > 0.0 and gap >= width:
+        # Clear of the solid or the band, the common case: (width − gap)/width ≤ 0, so
+        # the division would give 0 as well.
+        return 0.0
     r = (width - gap) / width
     if r <= 0.0:
         return 0.0
@@ -76,7 +80,7 @@ def fleet_path_terms(
     cgeom,
     czs,
     cts,
-    cuv,
+    cuv,  # (nt, ny, nx, nl, 2): LayeredCurrent.kernel_arrays_by_node
     out,  # (P, M, 9): length, energy, smoothness, threat, arrival, violations, depth,
     #                   min clearance, min altitude
     t_node,  # (P, M, S) output: time at each sample
@@ -95,11 +99,15 @@ def fleet_path_terms(
         depth = 0.0
         min_clear = np.inf
         min_alt = np.inf
+        finite = True
         # --- points -------------------------------------------------------------------
         for i in range(n_s):
             px = paths[p, m, i, 0]
             py = paths[p, m, i, 1]
             pz = paths[p, m, i, 2]
+            if not (np.isfinite(px) and np.isfinite(py) and np.isfinite(pz)):
+                finite = False
+                break
             alt = pz - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], px, py)
             min_alt = min(min_alt, alt)
             if alt < margins[0]:
@@ -132,6 +140,13 @@ def fleet_path_terms(
             if outside > 0.0:
                 viol += 1.0
                 depth += outside
+        if not finite:
+            # A NaN point, or a segment between infinite ones (inf − inf), has no cell to
+            # look the terrain or the current up in: the index would be undefined and the
+            # read out of bounds. The plan's terms, and so its fitness, are NaN.
+            out[p, m, :] = np.nan
+            t_node[p, m, :] = np.nan
+            continue
         # --- segments: the forward time sweep -------------------------------------------
         length = 0.0
         energy = 0.0
@@ -158,7 +173,7 @@ def fleet_path_terms(
             mx = paths[p, m, j, 0] + 0.5 * dx
             my = paths[p, m, j, 1] + 0.5 * dy
             mz = paths[p, m, j, 2] + 0.5 * dz
-            cu, cv = current_at(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
+            cu, cv = current_at_by_node(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
             along = cu * ex + cv * ey
             disc = along * along - (cu * cu + cv * cv) + V * V
             vg = along + math.sqrt(max(disc, 0.0))

@@ -407,7 +407,9 @@ class ArimaForecaster:
       ``constant_tol``) — the value is carried forward with variance
       0 and no fit is attempted (ARIMA's likelihood is degenerate there: statsmodels warns
       and returns a meaningless variance); a model fitted earlier is dropped;
-    - ``"failed"``: the fit raised ``numpy.linalg.LinAlgError`` or gave non-finite values —
+    - ``"failed"``: the fit raised ``numpy.linalg.LinAlgError`` or gave non-finite values
+      (a ``ValueError`` of a non-state-space method — Hannan–Rissanen rejects
+      non-stationary estimates and too-short windows — is first retried with the MLE) —
       as ``"short"`` (retried after ``refit_every`` rows); if an earlier fit exists, it is
       kept and applied instead, and the method is ``"arima"``;
     - ``"empty"``: no valid observation — mean and variance NaN.
@@ -612,10 +614,10 @@ class ArimaForecaster:
                 model = ARIMA(column, order=self.order, trend=self.trend)
                 try:
                     results = model.fit(method=method, **kwargs)
-                except ValueError as exc:
-                    # Hannan–Rissanen & co. raise when their estimate is non-stationary;
-                    # the state-space MLE enforces stationarity itself.
-                    if method == "statespace" or "stationary" not in str(exc):
+                except ValueError:
+                    # Hannan–Rissanen & co. raise on estimates they cannot use (e.g.
+                    # non-stationary ones); the state-space MLE enforces stationarity.
+                    if method == "statespace":
                         raise
                     results = model.fit(method="statespace")
                 fr = results.filter_results
