@@ -264,13 +264,13 @@ waypoints = [[100.0, 60.0, 25.0], [40.0, 20.0, 25.0]]
         tracker.observe(state, [[40.0, 40.0, 25.0]], [200.0], rng)
         hazards = tracker.predict(state)
         state = dyn.step(state, 0.5, rng)
-    observed = np.stack(tracker._vel)[:, 0, 0]  # the x velocity the fleet saw
+    observed = tracker.observed_velocities[:, 0, 0]  # the x velocity the fleet saw
     # The tracker fits gap-free windows by Hannan–Rissanen, as statsmodels does here.
     fit = ARIMA(observed[-60:], order=(1, 1, 0), trend="n").fit(method="hannan_rissanen")
     expected_v = fit.forecast(10)
     # Positions integrate the forecast velocities (trapezoid) from the last observation.
     v_prev = np.concatenate([[observed[-1]], expected_v[:-1]])
-    expected_x = tracker._pos[-1][0, 0] + 0.5 * np.cumsum(v_prev + expected_v) * 0.5
+    expected_x = tracker.observed_positions[-1, 0, 0] + 0.5 * np.cumsum(v_prev + expected_v) * 0.5
     np.testing.assert_allclose(hazards.positions[:, 0, 0], expected_x, rtol=0, atol=1e-6)
 
 
@@ -312,11 +312,12 @@ def test_rollouts_move_exactly_as_the_simulator_moves_the_vehicle():
     pos = np.empty((3, steps, 3))
     head = np.empty((3, steps))
     ctrl = np.empty((3, steps, 3))
-    least = np.empty((3, 3))
+    least = np.empty((3, 4))
     box = np.array([0.0, 120.0, 0.0, 80.0, 0.0, 49.5])
     rollout_kernel(
         state.position, state.heading, state.controls, targets, rates, dt, t0, box,
-        *environment_arrays(env), pos, head, ctrl, least,
+        *environment_arrays(env), np.zeros((steps, 0, 3)), np.zeros((steps, 0)),
+        pos, head, ctrl, least,
     )  # fmt: skip
     for c in range(3):
         s = state

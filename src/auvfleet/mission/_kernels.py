@@ -5,8 +5,8 @@ needing the current at the vehicle, the clearance to every solid and the seabed 
 In numpy that is a dozen small array passes plus two current lookups (first pass, then
 along it) — about 0.5 ms of Python overhead per decision. One compiled loop integrates
 each candidate exactly as the simulator moves the vehicle (current looked up at the
-start of each step, mid-step heading) and keeps the least clearance, altitude and
-distance to the domain's faces on the way.
+start of each step, mid-step heading) and keeps the least clearance, altitude, distance
+to the domain's faces and gap to the predicted moving obstacles on the way.
 """
 
 from __future__ import annotations
@@ -68,10 +68,13 @@ def rollout_kernel(
     czs,
     cts,
     cuv,
+    obstacles,  # (T, n, 3) predicted centres of the moving obstacles in sight
+    inflate,  # (T, n) their radius plus the prediction's σ [m]
     pos,  # out (C, T, 3)
     head,  # out (C, T)
     ctrl,  # out (C, T, 3)
-    least,  # out (C, 3): clearance to solids, altitude, distance inside the box
+    least,  # out (C, 4): clearance to solids, altitude, distance inside the box, gap to
+    #               the moving obstacles (centre distance − inflate)
 ):  # pragma: no cover - jit
     n_c = targets.shape[0]
     steps = pos.shape[1]
@@ -88,6 +91,7 @@ def rollout_kernel(
         min_clear = np.inf
         min_alt = np.inf
         min_box = np.inf
+        min_gap = np.inf
         for k in range(steps):
             # Towards the target at the acceleration limits, then held.
             v += min(max(targets[c, 0] - v, -rates[0]), rates[0])
@@ -119,9 +123,15 @@ def rollout_kernel(
                 min(min(y - box[2], box[3] - y), min(z - box[4], box[5] - z)),
             )
             min_box = min(min_box, inside)
+            for j in range(obstacles.shape[1]):
+                ox = x - obstacles[k, j, 0]
+                oy = y - obstacles[k, j, 1]
+                oz = z - obstacles[k, j, 2]
+                min_gap = min(min_gap, math.sqrt(ox * ox + oy * oy + oz * oz) - inflate[k, j])
         least[c, 0] = min_clear
         least[c, 1] = min_alt
         least[c, 2] = min_box
+        least[c, 3] = min_gap
 
 
 @numba.njit(cache=True)

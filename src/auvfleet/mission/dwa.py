@@ -138,6 +138,16 @@ class Hazards:
     radii: np.ndarray
     now: np.ndarray
 
+    def __post_init__(self):
+        # What every rollout of the step needs, prepared once for the fleet: the obstacles
+        # in sight, their predicted centres (T_p, n, 3) and radius + σ (T_p, n).
+        seen = np.isfinite(self.now[:, 0]) if self.radii.size else np.zeros(0, bool)
+        centres = np.ascontiguousarray(self.positions[:, seen])
+        inflate = self.radii[seen] + np.nan_to_num(self.std[:, seen], nan=0.0)
+        object.__setattr__(self, "seen", seen)
+        object.__setattr__(self, "centres", centres)
+        object.__setattr__(self, "inflate", np.ascontiguousarray(inflate))
+
     @classmethod
     def none(cls, horizon: int) -> Hazards:
         return cls(np.zeros((horizon, 0, 3)), np.zeros((horizon, 0)), np.zeros(0), np.zeros((0, 3)))
@@ -208,18 +218,27 @@ def sample_controls(
     times ``vertical_levels`` levels of w."""
     width = hi[1] - lo[1]
     n_om = int(np.clip(np.ceil(width / max(yaw_step, 1e-9) - 1e-9) + 1, 3, max(samples // 2, 3)))
-    n_v = max(2, samples // n_om)
-    v = set(np.linspace(lo[0], hi[0], n_v).tolist())
-    v.update(x for x in extra_speeds if lo[0] <= x <= hi[0])
-    om = set(np.linspace(lo[1], hi[1], n_om).tolist())
-    om.update(x for x in extra_yaw if lo[1] <= x <= hi[1])
-    w = (
-        np.linspace(lo[2], hi[2], vertical_levels)
-        if vertical_levels > 1
-        else [0.5 * (lo[2] + hi[2])]
-    )
-    grid = np.meshgrid(sorted(v), sorted(om), w, indexing="ij")
-    return np.stack([g.ravel() for g in grid], axis=1)
+    # The extras count towards the K samples.
+    extra_v = sorted({x for x in extra_speeds if lo[0] <= x <= hi[0]})
+    extra_om = sorted({x for x in extra_yaw if lo[1] <= x <= hi[1]})
+    n_v = max(2, round(samples / (n_om + len(extra_om))) - len(extra_v))
+    v = sorted(set(_grid(lo[0], hi[0], n_v)) | set(extra_v))
+    om = sorted(set(_grid(lo[1], hi[1], n_om)) | set(extra_om))
+    w = _grid(lo[2], hi[2], vertical_levels) if vertical_levels > 1 else [0.5 * (lo[2] + hi[2])]
+    out = np.empty((len(v), len(om), len(w), 3))
+    out[..., 0] = np.array(v)[:, None, None]
+    out[..., 1] = np.array(om)[None, :, None]
+    out[..., 2] = np.array(w)[None, None, :]
+    return out.reshape(-1, 3)
+
+
+def _grid(a: float, b: float, n: int) -> list[float]:
+    """n evenly spaced floats from a to b (a plain-Python linspace: cheaper for n ≈ 10)."""
+    a, b = float(a), float(b)
+    if n < 2 or b <= a:
+        return [a]
+    step = (b - a) / (n - 1)
+    return [a + i * step for i in range(n - 1)] + [b]
 
 
 def _norm(a: np.ndarray) -> np.ndarray:
@@ -229,10 +248,12 @@ def _norm(a: np.ndarray) -> np.ndarray:
 
 def cost_weights(progress: float, rates: Sequence[float], scale: float) -> np.ndarray:
     """w_j(t) = exp(−λ_j t̃) / Σ_k exp(−λ_k t̃) with t̃ = progress · scale (SPEC §5.2)."""
-    lam = np.asarray(rates, dtype=np.float64)
-    z = -lam * float(np.clip(progress, 0.0, 1.0)) * scale
-    e = np.exp(z - z.max())
-    return e / e.sum()
+    tt = min(max(float(progress), 0.0), 1.0) * scale
+    z = [-float(lam) * tt for lam in rates]
+    top = max(z)
+    e = [math.exp(v - top) for v in z]
+    total = sum(e)
+    return np.array([v / total for v in e])
 
 
 def _normalise(c: np.ndarray, mask: np.ndarray, floor: float = 0.0) -> np.ndarray:
@@ -264,7 +285,7 @@ class _Rollouts:
         return self.controls[:, 0]
 
 
-def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps: int, cfg):
+def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps: int, cfg, hazards):
     """Roll every target out (compiled: :func:`~auvfleet.mission._kernels.rollout_kernel`):
     approached at the acceleration limits, integrated in the current as the simulator
     moves the vehicle."""
@@ -277,7 +298,10 @@ def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps:
     pos = np.empty((n, steps, 3))
     head = np.empty((n, steps))
     ctrl = np.empty((n, steps, 3))
-    least = np.empty((n, 3))
+    least = np.empty((n, 4))
+    centres, inflate = hazards.centres, hazards.inflate
+    if centres.shape[1] and centres.shape[0] < steps:
+        raise ValueError(f"hazards: {centres.shape[0]} predicted steps for a horizon of {steps}")
     rollout_kernel(
         np.asarray(state.position, dtype=np.float64),
         float(state.heading),
@@ -288,6 +312,8 @@ def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps:
         float(t),
         box,
         *environment_arrays(env),
+        centres if centres.shape[1] else np.zeros((steps, 0, 3)),
+        inflate if centres.shape[1] else np.zeros((steps, 0)),
         pos,
         head,
         ctrl,
@@ -330,19 +356,16 @@ def _slack(env, state: VehicleState, r: _Rollouts, hazards: Hazards, neighbours,
     # Moving obstacles: predicted centres, inflated by one σ of the prediction.
     d_dyn = r.controls[..., 0].max(axis=1) * safety.t_resp + safety.delta_min
     dynamic = np.full(C, np.inf)
-    seen = np.isfinite(hazards.now[:, 0]) if hazards.radii.size else np.zeros(0, bool)
+    seen = hazards.seen
     if seen.any():
-        centres = hazards.positions[:, seen]  # (T, n, 3)
-        R = hazards.radii[seen]
-        sig = np.nan_to_num(hazards.std[:, seen], nan=0.0)
-        gap = _norm(P[:, :, None, :] - centres[None]) - R - sig[None]  # (C, T, n)
-        gap = np.nan_to_num(gap, nan=np.inf)
-        gap_now = _norm(hazards.now[seen] - state.position) - R
+        # Gap to the predicted surfaces less one σ, from the rollout kernel.
+        gap = least[:, 3]
+        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
         d_now = state.speed * safety.t_resp + safety.delta_min
         # A candidate may not close in on an obstacle that is already too near.
-        need = np.minimum(0.0, gap_now.min() - d_now)
-        dynamic = (gap.min(axis=(1, 2)) - d_dyn) - need
-        d_min = np.minimum(d_min, gap.min(axis=(1, 2)))
+        need = min(0.0, float(gap_now.min()) - d_now)
+        dynamic = (gap - d_dyn) - need
+        d_min = np.minimum(d_min, gap)
     # Neighbours' announced rollouts.
     auv = np.full(C, np.inf)
     for nb in neighbours:
@@ -438,7 +461,7 @@ def dwa_step(
         extra_speeds=(limits.cruise_speed, state.speed),
         extra_yaw=(0.0, state.yaw_rate),
     )
-    r = _roll(env, t, state, limits, targets, dt, steps, cfg)
+    r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
     slack = _slack(env, state, r, hazards, neighbours, cfg, safety)
     admissible = slack.total >= 0.0
     theta = cfg.theta_safe * (1.0 + density_ratio)
@@ -545,7 +568,7 @@ def _speed_correction(
         return control, rollout, False
     target = control.copy()
     target[0] = v_new
-    r = _roll(env, t, state, limits, target[None, :], dt, cfg.horizon, cfg)
+    r = _roll(env, t, state, limits, target[None, :], dt, cfg.horizon, cfg, hazards)
     if _slack(env, state, r, hazards, neighbours, cfg, safety).total[0] >= 0.0:
         return r.first[0].copy(), r.positions[0], True
     return control, rollout, False
@@ -570,7 +593,7 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution,
         extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
     )])  # fmt: skip
-    rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg)
+    rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg, hazards)
     slack = _slack(env, state, rb, hazards, neighbours, cfg, safety).total
     n_brake = brake.shape[0]
     best_brake = int(np.argmax(slack[:n_brake]))

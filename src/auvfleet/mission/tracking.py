@@ -75,8 +75,11 @@ class ObstacleTracker:
             refit_every=refit_every, max_history=history, fit_method=fit_method
         )
         n = len(obstacles)
-        self._pos: list[np.ndarray] = []
-        self._vel: list[np.ndarray] = []
+        # Append-only histories in buffers that double when full (a list stacked every
+        # step cost O(T) per step).
+        self._pos = np.full((64, n, 3), np.nan)
+        self._vel = np.full((64, n, 3), np.nan)
+        self._rows = 0
         self._last_seen = np.full(n, -(10**9), dtype=np.int64)
         self._step = -1
 
@@ -95,10 +98,25 @@ class ObstacleTracker:
         seen = (d <= r[:, None]).any(axis=0) if a.size else np.zeros(n, bool)
         p = np.where(seen[:, None], state.positions + self.position_noise * noise[0], np.nan)
         v = np.where(seen[:, None], state.velocities + self.velocity_noise * noise[1], np.nan)
-        self._pos.append(p)
-        self._vel.append(v)
+        if self._rows == self._pos.shape[0]:
+            grow = np.full_like(self._pos, np.nan)
+            self._pos = np.concatenate([self._pos, grow])
+            self._vel = np.concatenate([self._vel, grow.copy()])
+        self._pos[self._rows] = p
+        self._vel[self._rows] = v
+        self._rows += 1
         self._last_seen[seen] = self._step
         return seen
+
+    @property
+    def observed_positions(self) -> np.ndarray:
+        """(T, N, 3) noisy observed positions so far [m] (NaN where unseen)."""
+        return self._pos[: self._rows]
+
+    @property
+    def observed_velocities(self) -> np.ndarray:
+        """(T, N, 3) noisy observed velocities so far [m/s] (NaN where unseen)."""
+        return self._vel[: self._rows]
 
     def predict(self, state: ObstacleState) -> Hazards:
         """Predicted obstacles over the horizon from the observations so far.
@@ -107,7 +125,7 @@ class ObstacleTracker:
         current waypoint (the model and waypoint lists are the scenario's).
         """
         n = len(self.obstacles)
-        if n == 0 or not self._pos:
+        if n == 0 or self._rows == 0:
             return Hazards.none(self.horizon)
         recent = (self._step - self._last_seen) <= self.memory_steps
         if not recent.any():
@@ -119,8 +137,8 @@ class ObstacleTracker:
             )
         # All obstacles as one series (append-only, one forecaster call); only those seen
         # lately are hazards, the others stay NaN.
-        hp = np.stack(self._pos)
-        hv = np.stack(self._vel)
+        hp = self._pos[: self._rows]
+        hv = self._vel[: self._rows]
         prior = PhysicsPrior.from_obstacles(self.obstacles, state.targets)
         with warnings.catch_warnings():
             # statsmodels' fits on short noisy windows divide by zero in their diagnostics
