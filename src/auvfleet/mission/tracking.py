@@ -135,8 +135,7 @@ class ObstacleTracker:
                 self.obstacles.radii,
                 np.full((n, 3), np.nan),
             )
-        # All obstacles as one series (append-only, one forecaster call); only those seen
-        # lately are hazards, the others stay NaN.
+        # All obstacles as one series (append-only, one forecaster call).
         hp = self._pos[: self._rows]
         hv = self._vel[: self._rows]
         prior = PhysicsPrior.from_obstacles(self.obstacles, state.targets)
@@ -156,8 +155,8 @@ class ObstacleTracker:
                 joint_key="obstacles",
                 max_gap=self.memory_steps,
             )
-        positions = np.where(recent[None, :, None], pred.positions, np.nan)
-        std = np.where(recent[None, :], pred.position_std, np.nan)
+        # max_gap = the memory: obstacles not seen lately are already NaN (not hazards).
+        positions, std = pred.positions, pred.position_std
         # The estimate of "now": one step back from the first predicted position.
-        now = np.where(recent[:, None], pred.positions[0] - pred.velocities[0] * self.dt, np.nan)
+        now = positions[0] - pred.velocities[0] * self.dt
         return Hazards(positions, std, self.obstacles.radii, now)

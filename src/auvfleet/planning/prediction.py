@@ -1069,14 +1069,25 @@ def predict_obstacles(
 def _last_valid(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Last row (N, 3) where each obstacle's 3 values are finite, and how many rows after it.
 
-    The gap is −1 (and the row NaN) for an obstacle with no valid row.
+    The gap is −1 (and the row NaN) for an obstacle with no valid row. Scans back from the
+    end (compiled), so the cost is the gap, not the history's length.
     """
-    n_rows, n = x.shape[:2]
-    ok = np.all(np.isfinite(x), axis=-1)  # (T, N)
-    any_ok = ok.any(axis=0)
-    last = n_rows - 1 - np.argmax(ok[::-1], axis=0)
-    out = np.where(any_ok[:, None], x[last, np.arange(n)], np.nan)
-    return out, np.where(any_ok, n_rows - 1 - last, -1)
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    out = np.full((x.shape[1], 3), np.nan)
+    gap = np.full(x.shape[1], -1, dtype=np.int64)
+    _last_valid_kernel(x, out, gap)
+    return out, gap
+
+
+@numba.njit(cache=True)
+def _last_valid_kernel(x, out, gap):  # pragma: no cover - jit
+    n_rows, n = x.shape[0], x.shape[1]
+    for i in range(n):
+        for r in range(n_rows - 1, -1, -1):
+            if np.isfinite(x[r, i, 0]) and np.isfinite(x[r, i, 1]) and np.isfinite(x[r, i, 2]):
+                out[i, 0], out[i, 1], out[i, 2] = x[r, i, 0], x[r, i, 1], x[r, i, 2]
+                gap[i] = n_rows - 1 - r
+                break
 
 
 def _prior(prior: PhysicsPrior | None, p, v, dt: float, steps: int):
