@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import as_gridded, current_at
+from auvfleet.environment.currents import as_gridded, current_at_by_node
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 __all__ = ["environment_arrays", "rollout_kernel"]
@@ -44,13 +44,13 @@ def environment_arrays(env) -> tuple:
             tgeom,
             env.obstacles._cyl,
             env.obstacles._cub,
-            *as_gridded(env.current_field).kernel_arrays(),
+            *as_gridded(env.current_field).kernel_arrays_by_node(),
         )
         _CACHE[env] = arrays
     return arrays
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def rollout_kernel(
     p0,  # (3,)
     psi0,
@@ -80,7 +80,7 @@ def rollout_kernel(
     steps = pos.shape[1]
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
-    for c in range(n_c):
+    for c in numba.prange(n_c):  # candidates are independent: same result on any threads
         x = p0[0]
         y = p0[1]
         z = p0[2]
@@ -97,7 +97,7 @@ def rollout_kernel(
             v += min(max(targets[c, 0] - v, -rates[0]), rates[0])
             om += min(max(targets[c, 1] - om, -rates[1]), rates[1])
             w += min(max(targets[c, 2] - w, -rates[2]), rates[2])
-            cu, cv = current_at(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
+            cu, cv = current_at_by_node(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
             mid = psi + 0.5 * om * dt
             x += (v * math.cos(mid) + cu) * dt
             y += (v * math.sin(mid) + cv) * dt
@@ -127,7 +127,11 @@ def rollout_kernel(
                 ox = x - obstacles[k, j, 0]
                 oy = y - obstacles[k, j, 1]
                 oz = z - obstacles[k, j, 2]
-                min_gap = min(min_gap, math.sqrt(ox * ox + oy * oy + oz * oz) - inflate[k, j])
+                d2 = ox * ox + oy * oy + oz * oz
+                reach = min_gap + inflate[k, j]
+                if reach > 0.0 and d2 >= reach * reach:
+                    continue  # cannot beat the least gap so far: skip the square root
+                min_gap = min(min_gap, math.sqrt(d2) - inflate[k, j])
         least[c, 0] = min_clear
         least[c, 1] = min_alt
         least[c, 2] = min_box
@@ -148,3 +152,82 @@ def static_at(p, heights, tgeom, cyl, cub, cgeom, czs, cts, cuv):  # pragma: no 
         clear = min(clear, d)
     alt = z - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], x, y)
     return clear, alt
+
+
+@numba.njit(cache=True)
+def best_candidate(
+    end,  # (C, 3) rollout end points
+    head_end,  # (C,) heading at the end [rad]
+    ctrl,  # (C, T, 3) per-step controls
+    d_min,  # (C,) closest approach to solids, seabed and obstacles [m]
+    admissible,  # (C,) bool
+    collab,  # (C,) collaborative cost (used when collab_weight > 0)
+    goal,  # (3,)
+    yaw_rate0,
+    weights,  # (4,) goal, obstacle, smoothness, energy
+    floors,  # (5,) least span of each term's min–max normalisation (collab last)
+    cruise,
+    k_speed,
+    k_yaw,
+    eps,
+    d_infl,
+    reach,
+    dt,
+    collab_weight,
+):  # pragma: no cover - jit
+    """Index of the admissible candidate of least weighted, normalised cost (−1 if none).
+
+    The cost terms of :func:`auvfleet.mission.dwa.dwa_step` (see its comments), each
+    normalised by min–max over the admissible candidates with its span no smaller than its
+    floor — a physical scale of the term: without it, min–max normalisation blows up
+    differences that do not matter (a turn of 0.01 rad per step would weigh as much as
+    heading for the goal or away from it). One compiled pass instead of ~30 numpy calls
+    per decision.
+    """
+    n_c, steps = ctrl.shape[0], ctrl.shape[1]
+    costs = np.empty((5, n_c))
+    lo = np.full(5, np.inf)
+    hi = np.full(5, -np.inf)
+    cut = 1.0 / (d_infl + eps)
+    for c in range(n_c):
+        gx = goal[0] - end[c, 0]
+        gy = goal[1] - end[c, 1]
+        gz = goal[2] - end[c, 2]
+        bearing = math.atan2(gy, gx)
+        err = (head_end[c] - bearing) % (2.0 * math.pi)
+        err = min(err, 2.0 * math.pi - err)
+        costs[0, c] = err / math.pi + math.sqrt(gx * gx + gy * gy + gz * gz) / reach
+        costs[1, c] = max(1.0 / (max(d_min[c], 0.0) + eps) - cut, 0.0)
+        smooth = 0.0
+        energy = 0.0
+        prev = yaw_rate0
+        for k in range(steps):
+            om = ctrl[c, k, 1]
+            smooth += abs(om - prev)
+            prev = om
+            dv = ctrl[c, k, 0] - cruise
+            energy += k_speed * dv * dv + k_yaw * om * om
+        costs[2, c] = smooth / steps * dt
+        costs[3, c] = energy * dt
+        costs[4, c] = collab[c]
+        if admissible[c]:
+            for j in range(5):
+                lo[j] = min(lo[j], costs[j, c])
+                hi[j] = max(hi[j], costs[j, c])
+    best = -1
+    best_cost = np.inf
+    for c in range(n_c):
+        if not admissible[c]:
+            continue
+        total = 0.0
+        for j in range(5):
+            w = weights[j] if j < 4 else collab_weight
+            if w == 0.0:
+                continue
+            span = max(hi[j] - lo[j], floors[j])
+            if span > 1e-12:
+                total += w * (costs[j, c] - lo[j]) / span
+        if total < best_cost:
+            best_cost = total
+            best = c
+    return best

@@ -26,14 +26,20 @@ when it would leave no admissible candidate.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvfleet.mission._kernels import environment_arrays, rollout_kernel, static_at
-from auvfleet.mission.vehicle import VehicleLimits, VehicleState, _wrap
+from auvfleet.mission._kernels import (
+    best_candidate,
+    environment_arrays,
+    rollout_kernel,
+    static_at,
+)
+from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 from auvfleet.planning.prediction import collision_probability
 
 __all__ = [
@@ -232,6 +238,13 @@ def sample_controls(
     return out.reshape(-1, 3)
 
 
+@functools.lru_cache(maxsize=256)
+def _cached_targets(lo, hi, samples, levels, yaw_step, cruise) -> np.ndarray:
+    out = sample_controls(np.array(lo), np.array(hi), samples, levels, yaw_step, (cruise,), (0.0,))
+    out.flags.writeable = False
+    return out
+
+
 def _grid(a: float, b: float, n: int) -> list[float]:
     """n evenly spaced floats from a to b (a plain-Python linspace: cheaper for n ≈ 10)."""
     a, b = float(a), float(b)
@@ -254,21 +267,6 @@ def cost_weights(progress: float, rates: Sequence[float], scale: float) -> np.nd
     e = [math.exp(v - top) for v in z]
     total = sum(e)
     return np.array([v / total for v in e])
-
-
-def _normalise(c: np.ndarray, mask: np.ndarray, floor: float = 0.0) -> np.ndarray:
-    """Min–max over the candidates in ``mask``, the span no smaller than ``floor``.
-
-    The floor is a physical scale of the term: without it, min–max normalisation blows up
-    differences that do not matter (a turn of 0.01 rad per step would weigh as much as
-    the difference between heading for the goal and away from it).
-    """
-    sub = c[mask]
-    if sub.size == 0:
-        return np.zeros_like(c)
-    lo, hi = sub.min(), sub.max()
-    span = max(hi - lo, floor)
-    return (c - lo) / span if span > 1e-12 else np.zeros_like(c)
 
 
 @dataclass
@@ -452,14 +450,16 @@ def dwa_step(
     # one-step window cannot show. The control applied now is always in that window.
     lo, hi = dynamic_window(state, limits, dt, steps)
     yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
-    targets = sample_controls(
-        lo,
-        hi,
+    # The cruise speed and straight ahead are always candidates. With the scenarios'
+    # limits the horizon's window is the whole control range, so the set repeats from
+    # step to step and is cached.
+    targets = _cached_targets(
+        tuple(lo.tolist()),
+        tuple(hi.tolist()),
         cfg.samples,
         cfg.vertical_levels,
-        yaw_step,
-        extra_speeds=(limits.cruise_speed, state.speed),
-        extra_yaw=(0.0, state.yaw_rate),
+        round(yaw_step, 12),
+        float(limits.cruise_speed),
     )
     r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
     slack = _slack(env, state, r, hazards, neighbours, cfg, safety)
@@ -480,54 +480,55 @@ def dwa_step(
         )
 
     P = r.positions
-    end = P[:, -1]
-    to_goal = goal - end
-    bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0])
-    heading_err = np.abs(_wrap(r.headings[:, -1] - bearing)) / np.pi
-    reach = max(limits.max_speed * steps * dt, 1e-9)
-    c_goal = heading_err + _norm(to_goal) / reach
-    # Beyond the influence distance an obstacle costs nothing: min–max normalisation would
-    # otherwise blow up meaningless differences (30 m vs 31 m from the seabed).
-    c_obs = np.maximum(
-        1.0 / (np.maximum(slack.d_min, 0.0) + cfg.epsilon)
-        - 1.0 / (cfg.influence_distance + cfg.epsilon),
-        0.0,
-    )
     u = r.controls
-    # Mean change of the heading's rate of change per step (decision, docs/decisions.md):
-    # |θ_i+1 − θ_i| itself would charge every turn the route needs, and with the
-    # smoothness weight growing over the mission the vehicle would stop following bends.
-    omega = np.concatenate([np.full((u.shape[0], 1), state.yaw_rate), u[..., 1]], axis=1)
-    c_smooth = np.abs(np.diff(omega, axis=1)).mean(axis=1) * dt
-    # Departures from the cruise speed V, not v itself: ∫k1·v² alone rewards stopping
-    # (decision, docs/decisions.md); the plan's energy was computed at V.
-    c_energy = (
-        cfg.k_speed * (u[..., 0] - limits.cruise_speed) ** 2 + cfg.k_yaw * u[..., 1] ** 2
-    ).sum(axis=1) * dt
+    reach = max(limits.max_speed * steps * dt, 1e-9)
     # Physical scales of the terms (floors of their spans): a quarter turn off the goal,
     # the cost of coming from d_infl to δ_min of an obstacle, the largest change of yaw
     # rate in one step, and a 50 % speed error held over the horizon.
-    floors = (
-        0.5,
-        1.0 / (safety.delta_min + cfg.epsilon) - 1.0 / (cfg.influence_distance + cfg.epsilon),
-        limits.max_yaw_accel * dt * dt,
-        cfg.k_speed * (0.5 * limits.cruise_speed) ** 2 * steps * dt,
+    floors = np.array(
+        [
+            0.5,
+            1.0 / (safety.delta_min + cfg.epsilon) - 1.0 / (cfg.influence_distance + cfg.epsilon),
+            limits.max_yaw_accel * dt * dt,
+            cfg.k_speed * (0.5 * limits.cruise_speed) ** 2 * steps * dt,
+            0.0,
+        ]
     )
-    cost = (
-        weights[0] * _normalise(c_goal, admissible, floors[0])
-        + weights[1] * _normalise(c_obs, admissible, floors[1])
-        + weights[2] * _normalise(c_smooth, admissible, floors[2])
-        + weights[3] * _normalise(c_energy, admissible, floors[3])
+    collab = np.zeros(u.shape[0])
+    for nb in band:
+        d = _norm(P - nb.intent[None, :steps]).min(axis=1)
+        vi = (P[:, 0] - state.position) / dt
+        collab += 1.0 / np.maximum(d, 1e-6) ** 2 + _norm(vi - nb.velocity) / limits.max_speed
+    # The cost terms (decisions in docs/decisions.md), in one compiled pass:
+    # - goal: heading error to the local goal at the rollout's end / π, plus the distance
+    #   left over the horizon's reach;
+    # - obstacle: max(0, 1/(d_min + ε) − 1/(d_infl + ε)) — beyond the influence distance an
+    #   obstacle costs nothing, or min–max normalisation would blow up meaningless
+    #   differences (30 m vs 31 m above the seabed);
+    # - smoothness: the mean change of the yaw rate per step — |θ_i+1 − θ_i| itself would
+    #   charge every turn the route needs;
+    # - energy: ∫ k1 (v − V)² + k2 ω² dt — ∫ k1 v² alone rewards stopping;
+    # - collaborative (neighbours in the trigger band): Σ 1/d² + ‖v_i − v_j‖ / v_max.
+    best = best_candidate(
+        np.ascontiguousarray(P[:, -1]),
+        np.ascontiguousarray(r.headings[:, -1]),
+        u,
+        slack.d_min,
+        admissible,
+        collab,
+        goal,
+        float(state.yaw_rate),
+        weights,
+        floors,
+        float(limits.cruise_speed),
+        cfg.k_speed,
+        cfg.k_yaw,
+        cfg.epsilon,
+        cfg.influence_distance,
+        reach,
+        float(dt),
+        cfg.collab_weight if band else 0.0,
     )
-    if band:
-        collab = np.zeros(u.shape[0])
-        for nb in band:
-            d = _norm(P - nb.intent[None, :steps]).min(axis=1)
-            vi = (P[:, 0] - state.position) / dt
-            collab += 1.0 / np.maximum(d, 1e-6) ** 2 + _norm(vi - nb.velocity) / limits.max_speed
-        cost = cost + cfg.collab_weight * _normalise(collab, admissible)
-    cost = np.where(admissible, cost, np.inf)
-    best = int(np.argmin(cost))
     control = r.first[best].copy()
     rollout = P[best]
     p_coll, corrected = 0.0, False
