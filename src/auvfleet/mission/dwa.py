@@ -16,8 +16,9 @@ Admissibility (hard, never traded against cost), for every rollout step:
 - distance to every predicted moving obstacle's surface, less one standard deviation of
   the prediction, at least the dynamic safety distance d = v·t_resp + δ_min of that
   candidate (SPEC §5.3) — or not less than now;
-- distance to every neighbour's announced rollout at least d_safe, plus ``auv_margin``
-  for a neighbour with priority over this vehicle (this one yields) — or not less than now.
+- distance to every neighbour's announced rollout at least d_safe + v·t_resp, plus
+  ``auv_margin`` for a neighbour with priority over this vehicle (this one yields) — or
+  not less than now.
 
 The cooperative window (§5.4) is a further constraint for the yielding vehicle while a
 neighbour is in the trigger band d_safe < d < 2·d_safe; it is dropped (and reported) only
@@ -366,11 +367,14 @@ def _slack(env, state: VehicleState, r: _Rollouts, hazards: Hazards, neighbours,
         d_min = np.minimum(d_min, gap)
     # Neighbours' announced rollouts.
     auv = np.full(C, np.inf)
+    # The candidate's reaction distance v·t_resp on top of d_safe, as for obstacles: a
+    # vehicle that reaches d_safe at speed still closes in while it brakes.
+    reaction = r.controls[..., 0].max(axis=1) * safety.t_resp
     for nb in neighbours:
         d = _norm(P - nb.intent[None, :T]).min(axis=1)
         d_now = float(_norm(nb.position - state.position))
-        want = safety.d_safe + (cfg.auv_margin if nb.holds else 0.0)
-        auv = np.minimum(auv, d - min(want, d_now))
+        want = safety.d_safe + (cfg.auv_margin if nb.holds else 0.0) + reaction
+        auv = np.minimum(auv, d - np.minimum(want, d_now))
     return _Slack(static, dynamic, auv, d_min, d_dyn)
 
 
