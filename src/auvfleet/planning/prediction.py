@@ -1044,15 +1044,17 @@ def predict_obstacles(
         arima[:, i], arima_var[:, i] = f.mean, f.variance
         methods.append(f.methods)
     _, v_prior = _prior(physics_model, p_last, v_last, dt, steps)
-    missing = ~np.isfinite(arima)
-    v_arima = np.where(missing, v_prior, arima)
-    sigma = np.where(missing | ~np.isfinite(arima_var), 0.0, np.sqrt(np.abs(arima_var)))
-    v = alpha * v_arima + (1.0 - alpha) * v_prior
-
-    v_prev = np.concatenate([v_last[None], v[:-1]], axis=0)
-    positions = p_last[None] + dt * np.cumsum(0.5 * (v_prev + v), axis=0)
-    comp_std = dt * (np.cumsum(sigma, axis=0) - 0.5 * sigma)
-    position_std = np.sqrt(position_noise**2 + np.mean(comp_std**2, axis=-1))
+    # The blend and its integration (compiled: ~15 array passes in numpy): a component
+    # without an ARIMA forecast takes the prior; v = α·v_ARIMA + (1 − α)·v_prior; positions
+    # by the trapezoidal rule from the last state; σ per component integrated as above.
+    v = np.empty((steps, n, 3))
+    sigma = np.empty((steps, n, 3))
+    positions = np.empty((steps, n, 3))
+    position_std = np.empty((steps, n))
+    _blend_kernel(
+        arima, arima_var, v_prior, v_last, p_last, alpha, dt, position_noise,
+        v, sigma, positions, position_std,
+    )  # fmt: skip
     never = gap_p < 0
     positions[:, never] = np.nan
     position_std[:, never] = np.nan
@@ -1064,6 +1066,36 @@ def predict_obstacles(
         velocity_std=sigma,
         methods=tuple(methods),
     )
+
+
+@numba.njit(cache=True)
+def _blend_kernel(
+    arima, arima_var, v_prior, v_last, p_last, alpha, dt, noise, v, sigma, pos, pos_std
+):  # pragma: no cover - jit
+    steps, n = arima.shape[0], arima.shape[1]
+    for i in range(n):
+        for c in range(3):
+            p = p_last[i, c]
+            prev = v_last[i, c]
+            sum_sig = 0.0
+            for h in range(steps):
+                a = arima[h, i, c]
+                missing = not np.isfinite(a)
+                va = v_prior[h, i, c] if missing else a
+                var = arima_var[h, i, c]
+                sg = 0.0 if (missing or not np.isfinite(var)) else math.sqrt(abs(var))
+                vh = alpha * va + (1.0 - alpha) * v_prior[h, i, c]
+                p = p + dt * (0.5 * (prev + vh))
+                prev = vh
+                sum_sig += sg
+                v[h, i, c] = vh
+                sigma[h, i, c] = sg
+                pos[h, i, c] = p
+                comp = dt * (sum_sig - 0.5 * sg)
+                # The mean of comp² over the 3 components, accumulated.
+                pos_std[h, i] = (pos_std[h, i] if c > 0 else 0.0) + comp * comp / 3.0
+        for h in range(steps):
+            pos_std[h, i] = math.sqrt(noise * noise + pos_std[h, i])
 
 
 def _last_valid(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
