@@ -468,6 +468,16 @@ def dwa_step(
     r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
     slack = _slack(env, state, r, hazards, neighbours, cfg, safety)
     admissible = slack.total >= 0.0
+    # The reference speed of the energy term: the cruise speed, or less where the local
+    # goal is steeper than the vertical speed limit allows at cruise (the global path is
+    # not planned with that limit): at v = w_max·Δh/|Δz| the vehicle reaches the goal's
+    # depth as it reaches the goal, instead of passing over it and circling back.
+    to_goal = goal - state.position
+    dz = abs(float(to_goal[2]))
+    dh = math.hypot(float(to_goal[0]), float(to_goal[1]))
+    v_ref = float(limits.cruise_speed)
+    if dz > 1e-9:
+        v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * dh / dz))
     theta = cfg.theta_safe * (1.0 + density_ratio)
     coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
     relaxed = False
@@ -524,7 +534,7 @@ def dwa_step(
         float(state.yaw_rate),
         weights,
         floors,
-        float(limits.cruise_speed),
+        v_ref,
         cfg.k_speed,
         cfg.k_yaw,
         cfg.epsilon,
