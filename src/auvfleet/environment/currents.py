@@ -236,32 +236,6 @@ def _velocity_range(start, stop, pts, tq, geom, zs, ts, uv, out):  # pragma: no 
 
 
 @numba.njit(cache=True, inline="always")
-def current_at(px, py, pz, tt, geom, zs, ts, uv):  # pragma: no cover - jit
-    """Current (u, v) [m/s] at one point and time, for use inside other numba kernels.
-
-    Same interpolation as :meth:`LayeredCurrent.velocity` (bilinear in x, y, linear in z and
-    t, clamped); the arrays come from :meth:`LayeredCurrent.kernel_arrays`.
-    """
-    ny = uv.shape[2]
-    nx = uv.shape[3]
-    fx = min(max((px - geom[0]) * geom[1], 0.0), nx - 1.0)
-    fy = min(max((py - geom[2]) * geom[3], 0.0), ny - 1.0)
-    ix = min(int(fx), nx - 2)
-    iy = min(int(fy), ny - 2)
-    tx = fx - ix
-    ty = fy - iy
-    iz0, iz1, wz = _bracket(zs, geom[4], pz)
-    it0, it1, wt = _bracket(ts, geom[5], tt)
-    u00, v00 = _bilerp(uv, it0, iz0, iy, ix, ty, tx)
-    u01, v01 = _bilerp(uv, it0, iz1, iy, ix, ty, tx)
-    u10, v10 = _bilerp(uv, it1, iz0, iy, ix, ty, tx)
-    u11, v11 = _bilerp(uv, it1, iz1, iy, ix, ty, tx)
-    u = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
-    v = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
-    return u, v
-
-
-@numba.njit(cache=True, inline="always")
 def _bilerp_by_node(uvn, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
     # _bilerp on the (nt, ny, nx, nl, 2) layout: the same products and sums, in the same order.
     a = (1.0 - ty) * (1.0 - tx)
@@ -276,13 +250,15 @@ def _bilerp_by_node(uvn, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
 
 
 @numba.njit(cache=True, inline="always")
-def current_at_by_node(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
-    """:func:`current_at` on the layout of :meth:`LayeredCurrent.kernel_arrays_by_node`.
+def current_at(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
+    """Current (u, v) [m/s] at one point and time, for use inside other numba kernels.
 
-    ``uvn`` is (nt, ny, nx, nl, 2): the layers of a node are adjacent, so the (z, x) corners
-    of a lookup share cache lines, and a lookup clamped in z or t (weight exactly 0 or 1)
-    reads the one layer or snapshot it uses for both ends of its bracket. Otherwise the
-    arithmetic is :func:`current_at`'s, operation for operation: the values are the same
+    Same interpolation as :meth:`LayeredCurrent.velocity` (bilinear in x, y, linear in z and
+    t, clamped), on the arrays of :meth:`LayeredCurrent.kernel_arrays`. ``uvn`` is
+    (nt, ny, nx, nl, 2): the layers of a node are adjacent, so the (z, x) corners of a
+    lookup share cache lines, and a lookup clamped in z or t (weight exactly 0 or 1) reads
+    the one layer or snapshot it uses for both ends of its bracket. Otherwise the
+    arithmetic is the velocity kernel's, operation for operation: the values are the same
     (an end of weight 0 contributes 0·u either way; the stored field is finite).
     """
     ny = uvn.shape[1]
@@ -622,18 +598,13 @@ class LayeredCurrent:
     def kernel_arrays(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
         """``(geometry, layers_z, t, uv)`` for numba kernels that look the current up inline.
 
-        ``geometry`` is (x0, 1/dx, y0, 1/dy, first-guess 1/dz, first-guess 1/dt), ``uv`` is
-        (nt, nl, ny, nx, 2). Use with :func:`current_at` inside a jitted loop.
-        """
-        return self._geometry, self.layers_z, self.t, self._uv
-
-    def kernel_arrays_by_node(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-        """As :meth:`kernel_arrays`, with ``uv`` laid out (nt, ny, nx, nl, 2).
-
-        For :func:`current_at_by_node`. A path looks up nodes close to its last ones at a
-        slowly advancing time; with the layers of a node side by side (and a clamped bracket
-        read at one end only) a planner's swarm misses the cache about a quarter less often
-        in this large field. The copy is made once and kept.
+        ``geometry`` is (x0, 1/dx, y0, 1/dy, first-guess 1/dz, first-guess 1/dt); ``uv`` is
+        the field laid out (nt, ny, nx, nl, 2). Use with :func:`current_at` inside a jitted
+        loop. A path looks up nodes close to its last ones at a slowly advancing time; with
+        the layers of a node side by side (and a clamped bracket read at one end only) a
+        planner's swarm misses the cache about a quarter less often in this large field
+        than with the (nt, nl, ny, nx) layout of :attr:`u`, :attr:`v`. The copy is made
+        once and kept.
         """
         return self._geometry, self.layers_z, self.t, self._uv_by_node
 

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import as_gridded, current_at_by_node
+from auvfleet.environment.currents import as_gridded, current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 __all__ = ["environment_arrays", "rollout_kernel"]
@@ -44,7 +44,7 @@ def environment_arrays(env) -> tuple:
             tgeom,
             env.obstacles._cyl,
             env.obstacles._cub,
-            *as_gridded(env.current_field).kernel_arrays_by_node(),
+            *as_gridded(env.current_field).kernel_arrays(),
         )
         _CACHE[env] = arrays
     return arrays
@@ -97,7 +97,7 @@ def rollout_kernel(
             v += min(max(targets[c, 0] - v, -rates[0]), rates[0])
             om += min(max(targets[c, 1] - om, -rates[1]), rates[1])
             w += min(max(targets[c, 2] - w, -rates[2]), rates[2])
-            cu, cv = current_at_by_node(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
+            cu, cv = current_at(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
             mid = psi + 0.5 * om * dt
             x += (v * math.cos(mid) + cu) * dt
             y += (v * math.sin(mid) + cv) * dt

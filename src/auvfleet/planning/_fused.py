@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import current_at_by_node
+from auvfleet.environment.currents import current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 
@@ -80,7 +80,7 @@ def fleet_path_terms(
     cgeom,
     czs,
     cts,
-    cuv,  # (nt, ny, nx, nl, 2): LayeredCurrent.kernel_arrays_by_node
+    cuv,  # (nt, ny, nx, nl, 2): LayeredCurrent.kernel_arrays
     out,  # (P, M, 9): length, energy, smoothness, threat, arrival, violations, depth,
     #                   min clearance, min altitude
     t_node,  # (P, M, S) output: time at each sample
@@ -173,7 +173,7 @@ def fleet_path_terms(
             mx = paths[p, m, j, 0] + 0.5 * dx
             my = paths[p, m, j, 1] + 0.5 * dy
             mz = paths[p, m, j, 2] + 0.5 * dz
-            cu, cv = current_at_by_node(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
+            cu, cv = current_at(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
             along = cu * ex + cv * ey
             disc = along * along - (cu * cu + cv * cv) + V * V
             vg = along + math.sqrt(max(disc, 0.0))

@@ -113,7 +113,7 @@ class FleetPathProblem:
             ),
         )
         # The field laid out node by node (layers side by side): fewer cache misses.
-        self._current = as_gridded(env.current_field).kernel_arrays_by_node()
+        self._current = as_gridded(env.current_field).kernel_arrays()
         self._solids = (env.obstacles._cyl, env.obstacles._cub)
         # The domain box less the clearance margin: a spline sampled at S points can bulge
         # past a face between two samples that are just inside it.
