@@ -17,7 +17,7 @@ from statsmodels.tsa.arima.model import ARIMA
 
 from auvfleet.environment.build import build_environment
 from auvfleet.mission import dwa
-from auvfleet.mission._kernels import environment_arrays, rollout_kernel
+from auvfleet.mission._kernels import rollout_kernel
 from auvfleet.mission.simulate import run_mission
 from auvfleet.mission.smoothing import smooth_fleet
 from auvfleet.mission.tracking import ObstacleTracker
@@ -316,7 +316,7 @@ def test_rollouts_move_exactly_as_the_simulator_moves_the_vehicle():
     box = np.array([0.0, 120.0, 0.0, 80.0, 0.0, 49.5])
     rollout_kernel(
         state.position, state.heading, state.controls, targets, rates, dt, t0, box,
-        *environment_arrays(env), np.zeros((steps, 0, 3)), np.zeros((steps, 0)),
+        *env.kernel_arrays, np.zeros((steps, 0, 3)), np.zeros((steps, 0)),
         pos, head, ctrl, least,
     )  # fmt: skip
     for c in range(3):

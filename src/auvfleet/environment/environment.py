@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
 
+from auvfleet.environment.currents import as_gridded
 from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicObstacles
 from auvfleet.environment.obstacles import StaticObstacles
@@ -117,6 +119,34 @@ class Environment:
     def global_density(self) -> float:
         """Blocked fraction of the whole domain box (static solids and seabed)."""
         return self.density_field.global_density
+
+    @cached_property
+    def kernel_arrays(self) -> tuple[np.ndarray, ...]:
+        """What compiled kernels read of the scene, prepared once per environment.
+
+        ``(heights, terrain_geometry, cylinders, cuboids, current_geometry, layers_z, t,
+        uv)``: the seabed grid (ny, nx) with (x0, 1/dx, y0, 1/dy) for ``_bilinear_at``, the
+        solids' rows for ``_cylinder_sdf`` / ``_cuboid_sdf``, and the current as
+        :meth:`~auvfleet.environment.currents.LayeredCurrent.kernel_arrays` gives it (an
+        analytic field sampled on its snapshot grid). The planner's fused objectives and
+        the DWA's rollouts both read these.
+        """
+        t = self.terrain
+        terrain_geometry = np.array(
+            [
+                t.x[0],
+                (t.x.size - 1) / (t.x[-1] - t.x[0]),
+                t.y[0],
+                (t.y.size - 1) / (t.y[-1] - t.y[0]),
+            ]
+        )
+        return (
+            np.ascontiguousarray(t.heights),
+            terrain_geometry,
+            self.obstacles._cyl,
+            self.obstacles._cub,
+            *as_gridded(self.current_field).kernel_arrays(),
+        )
 
     def elevation(self) -> np.ndarray:
         """Terrain grid (ny, nx) [m] with obstacle footprints forced to their top heights."""

@@ -12,42 +12,15 @@ to the domain's faces and gap to the predicted moving obstacles on the way.
 from __future__ import annotations
 
 import math
-import weakref
 
 import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import as_gridded, current_at
+from auvfleet.environment.currents import current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
-__all__ = ["environment_arrays", "rollout_kernel"]
-
-_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def environment_arrays(env) -> tuple:
-    """What :func:`rollout_kernel` reads of ``env``, prepared once per environment."""
-    arrays = _CACHE.get(env)
-    if arrays is None:
-        terrain = env.terrain
-        tgeom = np.array(
-            [
-                terrain.x[0],
-                (terrain.x.size - 1) / (terrain.x[-1] - terrain.x[0]),
-                terrain.y[0],
-                (terrain.y.size - 1) / (terrain.y[-1] - terrain.y[0]),
-            ]
-        )
-        arrays = (
-            np.ascontiguousarray(terrain.heights),
-            tgeom,
-            env.obstacles._cyl,
-            env.obstacles._cub,
-            *as_gridded(env.current_field).kernel_arrays(),
-        )
-        _CACHE[env] = arrays
-    return arrays
+__all__ = ["best_candidate", "rollout_kernel", "static_at"]
 
 
 @numba.njit(cache=True, parallel=True)
@@ -142,7 +115,8 @@ def rollout_kernel(
 def static_at(p, heights, tgeom, cyl, cub, cgeom, czs, cts, cuv):  # pragma: no cover - jit
     """(clearance to the solids, altitude above the seabed) [m] at one point ``p`` (3,).
 
-    Takes the same arrays as :func:`rollout_kernel` (the current's are unused)."""
+    Takes :attr:`Environment.kernel_arrays` as :func:`rollout_kernel` does (the current's
+    are unused)."""
     x, y, z = p[0], p[1], p[2]
     clear = np.inf
     for j in range(cyl.shape[0]):

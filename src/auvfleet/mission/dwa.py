@@ -34,12 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvfleet.mission._kernels import (
-    best_candidate,
-    environment_arrays,
-    rollout_kernel,
-    static_at,
-)
+from auvfleet.mission._kernels import best_candidate, rollout_kernel, static_at
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 from auvfleet.planning.prediction import collision_probability
 
@@ -310,7 +305,7 @@ def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps:
         float(dt),
         float(t),
         box,
-        *environment_arrays(env),
+        *env.kernel_arrays,
         centres if centres.shape[1] else np.zeros((steps, 0, 3)),
         inflate if centres.shape[1] else np.zeros((steps, 0)),
         pos,
@@ -341,7 +336,7 @@ def _slack(env, state: VehicleState, r: _Rollouts, hazards: Hazards, neighbours,
     C, T, _ = P.shape
     b = env.bounds
     # Static: solids, seabed, domain box (the surface with a margin), from the rollout.
-    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *environment_arrays(env))
+    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
     need_c = min(cfg.hard_clearance, clear_now)
     need_a = min(cfg.hard_clearance, alt_now)
     box_now = min(

@@ -13,7 +13,6 @@ from functools import cached_property
 
 import numpy as np
 
-from auvfleet.environment.currents import as_gridded
 from auvfleet.environment.environment import Environment
 from auvfleet.planning import _fused
 from auvfleet.planning.channels import (
@@ -99,22 +98,8 @@ class FleetPathProblem:
         lo = np.tile(env.bounds[:, 0], self.n_auvs * self.model.n_knots)
         hi = np.tile(env.bounds[:, 1], self.n_auvs * self.model.n_knots)
         self.lower, self.upper = lo.astype(np.float64), hi.astype(np.float64)
-        # What the fused kernels read, prepared once.
-        terrain = env.terrain
-        self._terrain = (
-            terrain.heights,
-            np.array(
-                [
-                    terrain.x[0],
-                    (terrain.x.size - 1) / (terrain.x[-1] - terrain.x[0]),
-                    terrain.y[0],
-                    (terrain.y.size - 1) / (terrain.y[-1] - terrain.y[0]),
-                ]
-            ),
-        )
-        # The field laid out node by node (layers side by side): fewer cache misses.
-        self._current = as_gridded(env.current_field).kernel_arrays()
-        self._solids = (env.obstacles._cyl, env.obstacles._cub)
+        # What the fused kernels read, prepared once per environment.
+        self._scene = env.kernel_arrays
         # The domain box less the clearance margin: a spline sampled at S points can bulge
         # past a face between two samples that are just inside it.
         self._box = planning_box(env.bounds, settings.clearance_margin)
@@ -187,9 +172,7 @@ class FleetPathProblem:
             s.energy_beta,
             s.energy_gamma,
             self._box,
-            *self._terrain,
-            *self._solids,
-            *self._current,
+            *self._scene,
             out,
             t_node,
         )
