@@ -273,18 +273,25 @@ def _xyz(p) -> str:
 # --- environment --------------------------------------------------------------------
 
 
+def _export_environment(env, scenario, out: Path) -> tuple[dict, list[Path]]:
+    """Write ``environment.json`` and ``environment.npz``; the JSON's content and the paths."""
+    from auvfleet.io.environment_export import write_environment_json, write_environment_npz
+
+    written = [out / "environment.json", out / "environment.npz"]
+    summary = write_environment_json(written[0], env, scenario)
+    write_environment_npz(written[1], env)
+    return summary, written
+
+
 def _write_environment(args) -> tuple[dict, list[Path], float]:
     from auvfleet.environment.build import build_environment
-    from auvfleet.io.environment_export import write_environment_json, write_environment_npz
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
     start = time.perf_counter()
     env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights, seed=args.seed)
     build_s = time.perf_counter() - start
-    written = [out / "environment.json", out / "environment.npz"]
-    summary = write_environment_json(written[0], env, loaded.scenario)
-    write_environment_npz(written[1], env)
+    summary, written = _export_environment(env, loaded.scenario, out)
     if not args.no_figures:
         from auvfleet.viz.environment_figures import plot_currents, plot_environment
 
@@ -481,7 +488,6 @@ def _cmd_init_quality(args) -> int:
 def _cmd_run(args) -> int:
     """Plan, fly, judge and show one mission (the main job)."""
     from auvfleet.environment.build import build_environment
-    from auvfleet.io.environment_export import write_environment_json, write_environment_npz
     from auvfleet.io.mission_export import (
         write_obstacles_csv,
         write_result_json,
@@ -495,9 +501,7 @@ def _cmd_run(args) -> int:
     scenario = loaded.scenario
     out = _out_dir(args.out)
     env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
-    written = [out / "environment.json", out / "environment.npz"]
-    write_environment_json(written[0], env, scenario)
-    write_environment_npz(written[1], env)
+    _, written = _export_environment(env, scenario, out)
     plan, algorithm, plan_files = _plan(args, loaded, env, out)
     written += plan_files
     _print_plan_summary(plan, [])
