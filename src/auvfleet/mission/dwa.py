@@ -541,7 +541,7 @@ def dwa_step(
     control = r.first[best].copy()
     rollout = P[best]
     p_coll, corrected = 0.0, False
-    if hazards.radii.size and np.isfinite(hazards.now[:, 0]).any():
+    if hazards.seen.any():
         p = collision_probability(
             hazards.positions, hazards.std, rollout[:, None, :], hazards.radii + safety.delta_min
         )
@@ -569,8 +569,7 @@ def _speed_correction(
 ):
     """§5.3: v_new = v_prev · max(0, 1 − d_safe / ‖p̂_obs − p_AUV‖) towards the nearest
     predicted obstacle, approached at the deceleration limit, only if still admissible."""
-    seen = np.isfinite(hazards.positions[0, :, 0])
-    dist = _norm(hazards.positions[:, seen] - rollout[:, None, :])
+    dist = _norm(hazards.centres - rollout[:, None, :])
     nearest = float(np.nanmin(dist))
     d_dyn = state.speed * safety.t_resp + safety.delta_min
     v_new = state.speed * max(0.0, 1.0 - d_dyn / max(nearest, 1e-9))
@@ -604,12 +603,12 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
     )])  # fmt: skip
     rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg, hazards)
-    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety).total
+    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety)
+    total = slack.total
     n_brake = brake.shape[0]
-    best_brake = int(np.argmax(slack[:n_brake]))
-    best_any = int(np.argmax(slack))
-    best = best_any if slack[best_any] > slack[best_brake] + cfg.recovery_tie else best_brake
-    d_dyn = rb.controls[best, :, 0].max() * safety.t_resp + safety.delta_min
+    best_brake = int(np.argmax(total[:n_brake]))
+    best_any = int(np.argmax(total))
+    best = best_any if total[best_any] > total[best_brake] + cfg.recovery_tie else best_brake
     return Decision(
         control=rb.first[best].copy(),
         rollout=rb.positions[best],
@@ -618,5 +617,5 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         recovery=True,
         cooperative=bool(band),
         weights=weights,
-        d_safe_dynamic=float(d_dyn),
+        d_safe_dynamic=float(slack.d_dyn[best]),
     )
