@@ -25,6 +25,8 @@ EXIT_BAD_INPUT = 2
 EXIT_NOT_SUCCESS = 3
 
 DEFAULT_OUT = "auvfleet-out"
+DEFAULT_REPRODUCE_OUT = "auvfleet-reproduction"
+EXIT_INTERRUPTED = 130
 
 
 class UsageError(Exception):
@@ -80,6 +82,44 @@ def _parser() -> argparse.ArgumentParser:
     )
     _add_scenario_argument(run)
     _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
+
+    from auvfleet.reproduce.run import CHOICES
+
+    rep = sub.add_parser(
+        "reproduce",
+        help="rerun the paper's experiments over seeds: tables (CSV), figures, report",
+    )
+    rep.add_argument("experiment", choices=CHOICES, metavar="EXPERIMENT", help=", ".join(CHOICES))
+    _add_scenario_argument(rep)
+    rep.add_argument(
+        "--seeds", type=_positive_int, default=30, help="seeds 0…N-1 per arm (default 30)"
+    )
+    rep.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="local worker processes (default: the number of cores; 1 runs in this process)",
+    )
+    rep.add_argument(
+        "--dask-scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the tasks on this Dask distributed scheduler, e.g. tcp://host:8786",
+    )
+    rep.add_argument("--out", default=DEFAULT_REPRODUCE_OUT, metavar="DIR", help="output directory")
+    rep.add_argument(
+        "--particles",
+        type=_positive_int,
+        default=None,
+        help="population size of every planning run (default: each experiment's own)",
+    )
+    rep.add_argument(
+        "--iterations",
+        type=_positive_int,
+        default=None,
+        help="iterations of every planning run (default: each experiment's own)",
+    )
+    rep.add_argument("--no-figures", action="store_true", help="tables and report only")
     return parser
 
 
@@ -609,6 +649,106 @@ def _mission_failures(result) -> list[str]:
     return lines
 
 
+def _cmd_reproduce(args) -> int:
+    """Rerun the paper's experiments over seeds (see :mod:`auvfleet.reproduce`)."""
+    import shlex
+    import signal
+
+    from auvfleet.reproduce.engine import SchedulerError, SweepInterrupted
+    from auvfleet.reproduce.run import reproduce
+
+    loaded = load_scenario(args.scenario)
+    out = _out_dir(args.out)
+    command = "auvfleet " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv else ""
+    # A SIGTERM (a scheduler's kill, a closed terminal) stops the sweep as Ctrl-C does:
+    # every finished task is already stored, and the next run resumes from them.
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    bar = _SweepProgress()
+    try:
+        outcome = reproduce(
+            args.experiment,
+            loaded,
+            out,
+            seeds=range(args.seeds),
+            workers=args.workers,
+            scheduler=args.dask_scheduler,
+            particles=args.particles,
+            iterations=args.iterations,
+            figures=not args.no_figures,
+            progress=bar,
+            command=command if args.experiment else "",
+        )
+    except SchedulerError as exc:
+        bar.close()
+        raise UsageError(str(exc)) from None
+    except SweepInterrupted as exc:
+        bar.close()
+        print(
+            f"interrupted: {exc.stored} tasks stored in {out / 'tasks'}, {exc.remaining} "
+            "not run; run the same command again to resume",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    bar.close()
+    sweep = outcome.sweep
+    for line in sweep.corrupt:
+        print(f"redone (corrupt task file): {line}", file=sys.stderr)
+    print(
+        f"reproduce {args.experiment} — {loaded.scenario.name}, {args.seeds} seeds: "
+        f"{sweep.computed} tasks computed, {sweep.reused} reused, {len(sweep.failed)} failed; "
+        f"wall time {outcome.wall_s:.1f} s"
+    )
+    for section in outcome.sections:
+        print(f"\n{section.title}")
+        for finding in section.findings:
+            print(f"  - {finding}")
+    for path in outcome.written:
+        print(f"wrote          {path}")
+    if outcome.problems:
+        for line in outcome.problems:
+            print(line, file=sys.stderr)
+        return EXIT_NOT_SUCCESS
+    return EXIT_OK
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+class _SweepProgress:
+    """Tasks done, failed and remaining: a bar on a terminal, else a line per 10 %."""
+
+    def __init__(self) -> None:
+        self.tty = sys.stderr.isatty()
+        self.last = -1
+        self.shown = False
+
+    def __call__(self, done: int, failed: int, remaining: int) -> None:
+        total = done + failed + remaining
+        if total == 0:
+            return
+        frac = (done + failed) / total
+        text = f"{done} done, {failed} failed, {remaining} remaining"
+        if self.tty:
+            width = 30
+            fill = round(frac * width)
+            print(f"\r[{'#' * fill}{'.' * (width - fill)}] {text}   ", end="", file=sys.stderr)
+            self.shown = True
+        else:
+            decile = int(frac * 10)
+            if decile != self.last:
+                self.last = decile
+                print(f"tasks: {text}", file=sys.stderr)
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.tty and self.shown:
+            print(file=sys.stderr)
+            self.shown = False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -618,6 +758,7 @@ def main(argv: list[str] | None = None) -> int:
         "plan": _cmd_plan,
         "init-quality": _cmd_init_quality,
         "run": _cmd_run,
+        "reproduce": _cmd_reproduce,
     }
     try:
         return handlers[args.command](args)

@@ -1,0 +1,120 @@
+"""``auvfleet reproduce``: sweep the tasks of the chosen experiments, then tables, figures
+and the report.
+
+Output folder layout::
+
+    OUT/tasks/*.json          one file per finished task (resume from these)
+    OUT/<table>.csv           every table, and per-run data and convergence bands
+    OUT/figures/*.png
+    OUT/report.md, OUT/report.html
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+from auvfleet.scenario.load import LoadedScenario
+
+from .engine import Progress, SweepReport, run_sweep
+from .experiments import EXPERIMENTS, Setup
+from .report import write_reports
+from .sections import Section, write_csv
+from .store import TaskStore
+
+__all__ = ["CHOICES", "ReproduceOutcome", "reproduce"]
+
+#: What ``auvfleet reproduce`` accepts, in report order.
+CHOICES = (*EXPERIMENTS, "all")
+
+
+@dataclass
+class ReproduceOutcome:
+    sweep: SweepReport
+    sections: list[Section] = field(default_factory=list)
+    written: list[Path] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    @property
+    def problems(self) -> list[str]:
+        out = [f"task failed: {spec.label}: {why}" for spec, why in self.sweep.failed]
+        for s in self.sections:
+            out += [f"{s.experiment}: {p}" for p in s.problems]
+        return out
+
+
+def reproduce(
+    experiment: str,
+    loaded: LoadedScenario,
+    out: Path,
+    *,
+    seeds: Sequence[int],
+    workers: int | None = None,
+    scheduler: str | None = None,
+    particles: int | None = None,
+    iterations: int | None = None,
+    figures: bool = True,
+    progress: Progress | None = None,
+    command: str = "",
+) -> ReproduceOutcome:
+    """Run one experiment (or ``all``) and write its tables, figures and report.
+
+    When a task fails, nothing is summarised (the tables would be partial): the outcome
+    lists the failures and the finished tasks stay stored for the next run.
+    """
+    if experiment not in CHOICES:
+        raise ValueError(f"experiment: unknown {experiment!r} (choose from {', '.join(CHOICES)})")
+    t0 = time.perf_counter()
+    names = list(EXPERIMENTS) if experiment == "all" else [experiment]
+    setup = Setup(loaded, tuple(int(s) for s in seeds), particles, iterations)
+    specs = [spec for name in names for spec in EXPERIMENTS[name].specs(setup)]
+    sweep = run_sweep(
+        specs,
+        loaded,
+        TaskStore(out / "tasks"),
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+    )
+    outcome = ReproduceOutcome(sweep)
+    if sweep.failed:
+        outcome.wall_s = time.perf_counter() - t0
+        return outcome
+    for name in names:
+        exp = EXPERIMENTS[name]
+        section = exp.summarise(setup, sweep.results)
+        for table in section.tables + section.data_tables:
+            path = out / f"{table.name}.csv"
+            write_csv(path, table.columns, table.rows)
+            outcome.written.append(path)
+        if figures:
+            exp.draw(setup, sweep.results, out, section)
+            outcome.written += [out / f.file for f in section.figures]
+        outcome.sections.append(section)
+    outcome.wall_s = time.perf_counter() - t0
+    header = [
+        f"Command: `{command}`" if command else "",
+        f"Scenario: {loaded.scenario.name} ({loaded.source}), digest {setup.digest}",
+        f"Seeds: {len(setup.seeds)} ({setup.seeds[0]}…{setup.seeds[-1]})",
+        f"Tasks: {len(sweep.results)} ({sweep.computed} computed now, {sweep.reused} "
+        f"reused from {out / 'tasks'}); compute time {sweep.compute_s:.0f} s in tasks, "
+        f"wall time {outcome.wall_s:.0f} s",
+        f"Made {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')} with auvfleet "
+        f"{_version()} on Python {platform.python_version()}",
+    ]
+    info = write_reports(outcome.sections, [h for h in header if h], out)
+    outcome.written += [info.markdown, info.html]
+    return outcome
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("auvfleet")
+    except PackageNotFoundError:
+        return "(not installed)"

@@ -1,0 +1,403 @@
+"""auvfleet reproduce: every experiment through the CLI on a small scene, resumption after
+a kill, corrupt task files, and byte-identical CSV whatever the engine and worker count."""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from auvfleet.cli import main
+from auvfleet.reproduce.stats import median_index, paired_wilcoxon
+from auvfleet.reproduce.store import TaskStore
+from auvfleet.reproduce.tasks import TaskSpec
+
+SEEDS = 2
+BUDGET = ["--particles", "12", "--iterations", "6"]
+EXPERIMENTS = ("init", "ablation", "sensitivity", "comparison", "dynamic")
+ALGORITHMS = ["ga", "boa", "gwo", "woa", "pso", "imopso"]
+
+
+def _cli(capsys, *args) -> tuple[int, str, str]:
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def _read(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def scenario_file(tmp_path_factory, small_scenario_text) -> Path:
+    path = tmp_path_factory.mktemp("scenario") / "small.toml"
+    path.write_text(small_scenario_text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory, scenario_file):
+    """Each experiment on its own (one worker, no figures), then `all` in the same folder,
+    which must find every task stored and only write the report."""
+    out = tmp_path_factory.mktemp("reproduction")
+    logs = {}
+    for name in EXPERIMENTS:
+        code = main(
+            [
+                "reproduce",
+                name,
+                str(scenario_file),
+                "--seeds",
+                str(SEEDS),
+                *BUDGET,
+                "--workers",
+                "1",
+                "--no-figures",
+                "--out",
+                str(out),
+            ]
+        )
+        assert code == 0, name
+        logs[name] = sorted(p.name for p in out.glob("*.csv"))
+    code = main(
+        [
+            "reproduce",
+            "all",
+            str(scenario_file),
+            "--seeds",
+            str(SEEDS),
+            *BUDGET,
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
+    return out, code, logs
+
+
+def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, capsys):
+    out, code, _ = reproduced
+    assert code == 0
+    for name in ("report.html", "report.md"):
+        assert (out / name).stat().st_size > 0
+    md = (out / "report.md").read_text()
+    # The per-experiment runs computed everything; `all` recomputed nothing.
+    assert "(0 computed now" in md
+    for title in ("Initial swarm", "Dynamic parameters", "Parameter sensitivity", "Six global"):
+        assert title in md
+    # Readable without the paper: each experiment says what it asks and what it found.
+    assert md.count("**What it asks.**") == len(EXPERIMENTS)
+    assert md.count("**What it found.**") == len(EXPERIMENTS)
+
+
+def test_report_html_is_self_contained_with_every_figure(reproduced):
+    out, _, _ = reproduced
+    page = (out / "report.html").read_text()
+    md = (out / "report.md").read_text()
+    figures = [line for line in md.splitlines() if line.startswith("![")]
+    assert len(figures) >= 3 + 2 + 1 + 13 + 13  # init, ablation, sensitivity, comparison, dynamic
+    assert page.count("src='data:image/png;base64,") == len(figures)
+    assert "src='figures/" not in page and "<link" not in page
+    for line in figures:
+        file = line.rsplit("(", 1)[1].rstrip(")")
+        assert (out / file).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_tables_sit_beside_the_papers_numbers(reproduced):
+    out, _, _ = reproduced
+    md = (out / "report.md").read_text()
+    assert "(463.8)" in md  # IMOPSO's path length in the paper's Table 3
+    assert "(541.1)" in md  # Table 2, c1 = 2
+    rows = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
+    assert float(rows["imopso"]["paper_total_fitness"]) == 387020.33
+    assert rows["woa"]["paper_total_fitness"] == "nan"  # not in the paper
+
+
+def test_comparison_table_summarises_its_runs(reproduced):
+    out, _, _ = reproduced
+    runs = _read(out / "comparison_runs.csv")
+    table = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
+    assert list(table) == ALGORITHMS
+    by = {a: [r for r in runs if r["algorithm"] == a] for a in ALGORITHMS}
+    ref = [float(r["total_fitness"]) for r in by["imopso"]]
+    for a in ALGORITHMS:
+        assert [int(r["seed"]) for r in by[a]] == list(range(SEEDS))
+        for k in ("path_length", "energy", "smoothness", "threat_penalty", "total_fitness"):
+            v = np.array([float(r[k]) for r in by[a]])
+            assert float(table[a][f"{k}_mean"]) == pytest.approx(v.mean(), rel=1e-12)
+            assert float(table[a][f"{k}_std"]) == pytest.approx(v.std(ddof=1), rel=1e-12)
+        feasible = np.mean([r["feasible"] == "true" for r in by[a]])
+        assert float(table[a]["feasible_share"]) == feasible
+        if a != "imopso":
+            j = [float(r["total_fitness"]) for r in by[a]]
+            p = table[a]["p_wilcoxon_total_fitness_vs_imopso"]
+            assert float(p) == pytest.approx(stats.wilcoxon(j, ref).pvalue)
+
+
+def test_sensitivity_holds_each_coefficient_at_the_papers_values(reproduced):
+    out, _, _ = reproduced
+    rows = _read(out / "sensitivity.csv")
+    assert [(r["parameter"], float(r["value"])) for r in rows] == [
+        ("c1", 1.0), ("c1", 2.0), ("c1", 3.0),
+        ("levy_alpha", 0.01), ("levy_alpha", 0.1), ("levy_alpha", 1.0),
+        ("w", 0.4), ("w", 0.6), ("w", 0.8),
+    ]  # fmt: skip
+    runs = _read(out / "sensitivity_runs.csv")
+    assert len(runs) == 9 * SEEDS
+    assert all(0 <= int(r["stop_iteration"]) <= 6 for r in runs)  # within T_max = 6
+    # Different constants give different searches (the override reaches the optimizer).
+    c1 = {r["value"]: r["path_length"] for r in runs if r["parameter"] == "c1" and r["seed"] == "0"}
+    assert len(set(c1.values())) == 3
+
+
+def test_convergence_bands_are_best_so_far(reproduced):
+    out, _, _ = reproduced
+    for name, key in (("ablation_curves", "variant"), ("comparison_curves", "algorithm")):
+        rows = _read(out / f"{name}.csv")
+        for label in {r[key] for r in rows}:
+            med = [float(r["median_best"]) for r in rows if r[key] == label]
+            lo = [float(r["q25_best"]) for r in rows if r[key] == label]
+            hi = [float(r["q75_best"]) for r in rows if r[key] == label]
+            assert len(med) == 7  # iterations 0…6
+            assert np.all(np.diff(med) <= 1e-9 * np.abs(med[:-1]))
+            assert np.all(np.array(lo) <= np.array(med)) and np.all(np.array(med) <= hi)
+
+
+def test_dynamic_missions_never_count_a_collision_as_success(reproduced):
+    out, _, _ = reproduced
+    runs = _read(out / "dynamic_runs.csv")
+    assert len(runs) == len(ALGORITHMS) * SEEDS
+    for r in runs:
+        if r["success"] == "true":
+            assert int(r["collisions"]) == 0 and r["reached"] == r["fleet"]
+    table = {r["algorithm"]: r for r in _read(out / "dynamic.csv")}
+    for a in ALGORITHMS:
+        mine = [r for r in runs if r["algorithm"] == a]
+        assert int(table[a]["collisions_total"]) == sum(int(r["collisions"]) for r in mine)
+        assert float(table[a]["success_share"]) == np.mean([r["success"] == "true" for r in mine])
+
+
+def test_init_measures_are_those_of_imopsos_own_initial_swarms(reproduced, scenario_file):
+    from auvfleet.environment.build import build_environment
+    from auvfleet.planning.init_quality import METHODS, initial_populations, quality_measures
+    from auvfleet.planning.problem import problem_from_scenario
+    from auvfleet.scenario import load_scenario
+
+    out, _, _ = reproduced
+    rows = {r["method"]: r for r in _read(out / "init.csv")}
+    assert list(rows) == list(METHODS)
+    runs = [r for r in _read(out / "init_runs.csv") if r["seed"] == "1"]
+    scenario = load_scenario(scenario_file).scenario
+    problem = problem_from_scenario(scenario, build_environment(scenario))
+    # IMOPSO's own initialisation parameters (k_boundary 40, not init-quality's default).
+    pops = initial_populations(
+        problem, 12, np.random.default_rng(1), pre_iterations=50, n_base=2, k_boundary=40.0
+    )
+    for r in runs:
+        expected = quality_measures(pops[r["method"]], problem.lower, problem.upper, n_auvs=2)
+        for key in ("cd_xy", "near_bound_coords", "nn_cv"):
+            assert float(r[key]) == expected[key], (r["method"], key)
+    # Each table cell is the mean of its per-seed values.
+    for m in METHODS:
+        v = [float(r["cd_xy"]) for r in _read(out / "init_runs.csv") if r["method"] == m]
+        assert float(rows[m]["cd_xy_mean"]) == pytest.approx(np.mean(v), rel=1e-12)
+
+
+# --- engines and worker counts ----------------------------------------------------------
+
+
+def _comparison(out: Path, scenario_file: Path, *extra: str) -> int:
+    return main(
+        [
+            "reproduce",
+            "comparison",
+            str(scenario_file),
+            "--seeds",
+            str(SEEDS),
+            *BUDGET,
+            "--no-figures",
+            "--out",
+            str(out),
+            *extra,
+        ]
+    )
+
+
+CSVS = ("comparison.csv", "comparison_runs.csv", "comparison_curves.csv", "comparison_vs_pso.csv")
+
+
+def test_two_workers_give_byte_identical_csv(reproduced, scenario_file, tmp_path):
+    out, _, _ = reproduced
+    assert _comparison(tmp_path, scenario_file, "--workers", "2") == 0
+    for name in CSVS:
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+
+
+def test_dask_local_cluster_gives_byte_identical_csv(reproduced, scenario_file, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out, _, _ = reproduced
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        code = _comparison(tmp_path, scenario_file, "--dask-scheduler", cluster.scheduler_address)
+    assert code == 0
+    for name in CSVS:
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+
+
+# --- interruption and corrupt files -----------------------------------------------------
+
+
+def _start(scenario_file: Path, out: Path, workers: int) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "auvfleet", "reproduce", "comparison", str(scenario_file)]
+    cmd += ["--seeds", str(SEEDS), *BUDGET, "--workers", str(workers), "--no-figures"]
+    return subprocess.Popen(
+        [*cmd, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+def _wait_for_tasks(proc: subprocess.Popen, tasks: Path, n: int, timeout: float = 120) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if tasks.is_dir() and len(list(tasks.glob("*.json"))) >= n:
+            return
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.01)
+    proc.kill()
+    pytest.fail("no task finished in time")
+
+
+def _snapshot(tasks: Path) -> dict[str, tuple[int, bytes]]:
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in tasks.glob("*.json")}
+
+
+def test_killed_sweep_resumes_without_recomputing(reproduced, scenario_file, tmp_path, capsys):
+    ref, _, _ = reproduced
+    tasks = tmp_path / "tasks"
+    proc = _start(scenario_file, tmp_path, workers=1)
+    _wait_for_tasks(proc, tasks, 2)
+    proc.kill()  # SIGKILL: no handler runs, only atomic writes protect the files
+    proc.wait()
+    before = _snapshot(tasks)
+    assert 2 <= len(before) < 6 * SEEDS
+    code, out, _ = _cli(
+        capsys,
+        "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
+        "--workers", "1", "--no-figures", "--out", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0
+    assert f"{6 * SEEDS - len(before)} tasks computed, {len(before)} reused" in out
+    after = _snapshot(tasks)
+    assert all(after[name] == before[name] for name in before)  # untouched, not rewritten
+    assert len(after) == 6 * SEEDS
+    for name in CSVS:
+        assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name
+
+
+def test_sigterm_stops_the_worker_pool_and_the_sweep_resumes(scenario_file, tmp_path, capsys):
+    tasks = tmp_path / "tasks"
+    proc = _start(scenario_file, tmp_path, workers=2)
+    _wait_for_tasks(proc, tasks, 1)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "run the same command again to resume" in err
+    stored = len(list(tasks.glob("*.json")))
+    code, out, _ = _cli(
+        capsys,
+        "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
+        "--workers", "1", "--no-figures", "--out", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0 and f"{stored} reused" in out
+
+
+def test_corrupt_and_partial_task_files_are_redone(reproduced, scenario_file, tmp_path, capsys):
+    ref, _, _ = reproduced
+    shutil.copytree(ref / "tasks", tmp_path / "tasks")
+    files = sorted((tmp_path / "tasks").glob("plan-g*.json"))  # GA and GWO runs
+    text = files[0].read_text()
+    files[0].write_text(text[: len(text) // 2])  # partial
+    files[1].write_bytes(b"\x00" * 64)  # garbage
+    doc = files[2].read_text()
+    assert '"total_fitness": ' in doc
+    files[2].write_text(doc.replace('"total_fitness": ', '"total_fitness": 1', 1))  # bit rot
+    (tmp_path / "tasks" / f".{files[3].name}.tmp-999").write_text("{")  # a stray temporary
+    code, out, err = _cli(
+        capsys,
+        "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
+        "--workers", "1", "--no-figures", "--out", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0
+    assert "3 tasks computed" in out
+    assert err.count("redone (corrupt task file)") == 3
+    for name in CSVS:
+        assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name
+
+
+def test_task_store_rejects_a_file_of_another_spec(tmp_path):
+    store = TaskStore(tmp_path)
+    a = TaskSpec.make("plan", "pso", 0, {"iterations": 5}, "abc")
+    b = TaskSpec.make("plan", "pso", 1, {"iterations": 5}, "abc")
+    store.save(a, {"x": 1.5}, 0.1)
+    assert store.load(a)[0].result == {"x": 1.5}
+    os.replace(store.path(a), store.path(b))
+    stored, why = store.load(b)
+    assert stored is None and "another task" in why
+    assert store.load(a) == (None, None)  # missing: nothing to report
+
+
+# --- bad input ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [(["reproduce", "nope"], "invalid choice"), (["reproduce", "init", "--seeds", "0"], "--seeds")],
+)
+def test_bad_arguments_exit_2(args, needle, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_unknown_scenario_exits_2(tmp_path, capsys):
+    code, _, err = _cli(capsys, "reproduce", "init", "no-such.toml", "--out", str(tmp_path))
+    assert code == 2 and "no-such.toml" in err
+    assert not (tmp_path / "tasks").exists()
+
+
+def test_unreachable_dask_scheduler_is_a_one_line_error(scenario_file, tmp_path, capsys):
+    code, _, err = _cli(
+        capsys,
+        "reproduce", "init", str(scenario_file), "--seeds", "1", "--out", str(tmp_path),
+        "--dask-scheduler", "tcp://127.0.0.1:9",
+    )  # fmt: skip
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("--dask-scheduler: cannot connect")
+
+
+# --- statistics --------------------------------------------------------------------------
+
+
+def test_paired_wilcoxon_matches_scipy_and_is_nan_for_identical_runs():
+    rng = np.random.default_rng(3)
+    x, y = rng.normal(size=12), rng.normal(size=12)
+    assert paired_wilcoxon(x, y) == pytest.approx(stats.wilcoxon(x, y).pvalue)
+    assert np.isnan(paired_wilcoxon(x, x))
+
+
+def test_median_run_is_the_lower_median_with_seed_ties():
+    assert median_index([5.0, 1.0, 3.0, 9.0], [0, 1, 2, 3]) == 2  # values 1,3,5,9 → 3
+    assert median_index([2.0, 2.0, 2.0], [7, 3, 5]) == 2  # seeds 3,5,7 → 5
