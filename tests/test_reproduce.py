@@ -401,3 +401,48 @@ def test_paired_wilcoxon_matches_scipy_and_is_nan_for_identical_runs():
 def test_median_run_is_the_lower_median_with_seed_ties():
     assert median_index([5.0, 1.0, 3.0, 9.0], [0, 1, 2, 3]) == 2  # values 1,3,5,9 → 3
     assert median_index([2.0, 2.0, 2.0], [7, 3, 5]) == 2  # seeds 3,5,7 → 5
+
+
+def test_a_failing_task_is_reported_not_stored_and_run_again(
+    scenario_file, tmp_path, capsys, monkeypatch
+):
+    import auvfleet.reproduce.engine as engine
+
+    real = engine.execute
+
+    def flaky(spec, loaded):
+        if spec.seed == 1:
+            raise RuntimeError("disk on fire")
+        return real(spec, loaded)
+
+    args = ["reproduce", "init", str(scenario_file), "--seeds", "3", "--workers", "1"]
+    args += ["--no-figures", "--out", str(tmp_path)]
+    monkeypatch.setattr(engine, "execute", flaky)
+    code, _, err = _cli(capsys, *args)
+    monkeypatch.undo()
+    assert code == 3
+    assert "task failed: init imopso seed 1: RuntimeError: disk on fire" in err
+    assert len(list((tmp_path / "tasks").glob("*.json"))) == 2
+    assert not (tmp_path / "init.csv").exists()  # no table from a partial sweep
+    code, out, _ = _cli(capsys, *args)
+    assert code == 0 and "1 tasks computed, 2 reused" in out
+
+
+def test_plans_taken_from_stored_missions_equal_planned_ones(
+    reproduced, scenario_file, tmp_path, capsys
+):
+    """`all` takes the comparison's plans from the dynamic experiment's missions: those
+    must be the very plans the comparison computes on its own."""
+    ref, _, _ = reproduced
+    (tmp_path / "tasks").mkdir()
+    for path in (ref / "tasks").glob("mission-*.json"):
+        shutil.copy(path, tmp_path / "tasks" / path.name)
+    code, out, _ = _cli(
+        capsys,
+        "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
+        "--workers", "1", "--no-figures", "--out", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0 and f"{6 * SEEDS} tasks computed" in out
+    assert len(list((tmp_path / "tasks").glob("plan-*.json"))) == 6 * SEEDS
+    for name in CSVS:
+        assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name

@@ -697,7 +697,9 @@ def _cmd_reproduce(args) -> int:
         print(f"redone (corrupt task file): {line}", file=sys.stderr)
     print(
         f"reproduce {args.experiment} — {loaded.scenario.name}, {args.seeds} seeds: "
-        f"{sweep.computed} tasks computed, {sweep.reused} reused, {len(sweep.failed)} failed; "
+        f"{sweep.computed} tasks computed, {sweep.reused} reused, {len(sweep.failed)} failed"
+        + (f" ({sweep.derived} plans taken from the missions' results)" if sweep.derived else "")
+        + "; "
         f"wall time {outcome.wall_s:.1f} s"
     )
     for section in outcome.sections:

@@ -14,7 +14,7 @@ import os
 import signal
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from auvfleet.scenario.load import LoadedScenario
@@ -55,7 +55,9 @@ class SweepReport:
     reused : int
         Tasks found finished in the store (not recomputed).
     computed : int
-        Tasks run by this sweep.
+        Tasks run by this sweep (``derived`` included).
+    derived : int
+        Planning tasks taken from a mission task's result rather than run again.
     failed : list of (TaskSpec, str)
         Tasks that raised, with the error; they have no file and run again next time.
     corrupt : list of str
@@ -69,6 +71,7 @@ class SweepReport:
     results: dict[TaskSpec, StoredTask] = field(default_factory=dict)
     reused: int = 0
     computed: int = 0
+    derived: int = 0
     failed: list[tuple[TaskSpec, str]] = field(default_factory=list)
     corrupt: list[str] = field(default_factory=list)
     wall_s: float = 0.0
@@ -123,6 +126,17 @@ def run_sweep(
             if why is not None:
                 report.corrupt.append(why)
             pending.append(spec)
+    # A planning run that is also the first half of a mission in this sweep is taken from
+    # the mission's result instead of being run twice (same plan_fleet call, same summary).
+    scheduled = set(pending)
+    derived = [
+        (spec, source)
+        for spec in pending
+        if (source := contained_in(spec)) is not None
+        and (source in scheduled or source in report.results)
+    ]
+    skipped = {spec for spec, _ in derived}
+    pending = [spec for spec in pending if spec not in skipped]
     pending.sort(key=lambda s: -_COST.get(s.kind, 1.0))
 
     def tick() -> None:
@@ -151,6 +165,12 @@ def run_sweep(
                 _run_here(pending, loaded, finished, failed)
             else:
                 _run_pool(pending, loaded, workers or os.cpu_count() or 1, finished, failed)
+        for spec, source in derived:
+            if source in report.results:
+                finished(spec, extract(spec, report.results[source].result), 0.0)
+                report.derived += 1
+            else:
+                failed(spec, f"its mission task ({source.label}) failed")
     except KeyboardInterrupt:
         raise SweepInterrupted(
             report.reused + report.computed, len(unique) - report.reused - report.computed
@@ -160,6 +180,18 @@ def run_sweep(
             client.close()
     report.wall_s = time.perf_counter() - t0
     return report
+
+
+def contained_in(spec: TaskSpec) -> TaskSpec | None:
+    """The task whose result includes ``spec``'s: a plan's mission (same fields)."""
+    if spec.kind == "plan":
+        return replace(spec, kind="mission")
+    return None
+
+
+def extract(spec: TaskSpec, source_result: dict[str, Any]) -> dict[str, Any]:
+    """``spec``'s result out of the result of :func:`contained_in` (``spec``)."""
+    return {"plan": source_result["plan"]}
 
 
 def _run_here(pending: Sequence[TaskSpec], loaded, finished, failed) -> None:

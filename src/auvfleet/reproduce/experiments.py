@@ -101,11 +101,17 @@ class Setup:
     def spec(self, kind: str, algorithm: str, seed: int, params: Mapping[str, Any]) -> TaskSpec:
         return TaskSpec.make(kind, algorithm, seed, dict(params), self.digest)
 
+    @property
+    def seeds_text(self) -> str:
+        s = self.seeds
+        return f"seed {s[0]}" if len(s) == 1 else f"seeds {s[0]}…{s[-1]} ({len(s)} runs)"
+
     def describe(self, particles=None, iterations=None) -> str:
         n, t = self.resolved_budget(particles, iterations)
-        s = self.seeds
-        seeds = f"seed {s[0]}" if len(s) == 1 else f"seeds {s[0]}…{s[-1]} ({len(s)} runs)"
-        return f"scenario `{self.loaded.scenario.name}`, {n} particles × {t} iterations, {seeds}"
+        return (
+            f"scenario `{self.loaded.scenario.name}`, {n} particles × {t} iterations, "
+            f"{self.seeds_text}"
+        )
 
 
 Results = Mapping[TaskSpec, StoredTask]
@@ -213,6 +219,10 @@ INIT_MEASURES = {
     "near_bound_coords": ("coordinates near a bound ↑", 3),
     "nn_cv": ("nearest-neighbour CV ↓", 3),
 }
+# Shown in the report. Over all n_var ≈ 90 variables the discrepancy is astronomically
+# large and nearly every particle has some coordinate near a bound, so those two columns
+# separate nothing; they stay in the CSV.
+INIT_SHOWN = ("cd_xy", "near_bound_coords", "nn_cv")
 
 
 class InitExperiment(Experiment):
@@ -243,6 +253,7 @@ class InitExperiment(Experiment):
                 + [
                     pm(*st, INIT_MEASURES[k][1])
                     for st, k in zip(stats_, INIT_MEASURES, strict=True)
+                    if k in INIT_SHOWN
                 ]
             )
         table = Table(
@@ -250,36 +261,36 @@ class InitExperiment(Experiment):
             "Coverage of the initial swarm, mean ± std over seeds",
             cols,
             rows,
-            ["initialisation"] + [v[0] for v in INIT_MEASURES.values()],
+            ["initialisation"] + [INIT_MEASURES[k][0] for k in INIT_SHOWN],
             shown,
             note=(
-                "CD: centred L2 discrepancy of the box-normalised positions "
-                "(scipy.stats.qmc.discrepancy; lower = more uniform), of each AUV's knots in "
-                "(x, y) and of the whole decision vector. 'Near a bound': within 5 % of the "
-                "box width of a face (share of particles with any such coordinate, share of "
-                "coordinates). NN CV: coefficient of variation of the nearest-neighbour "
-                "distances (lower = more even spacing). The paper shows these swarms as "
-                "pictures only (no numbers)."
+                "CD (x, y): centred L2 discrepancy (scipy.stats.qmc.discrepancy) of each "
+                "AUV's knots in the horizontal plane, box-normalised, averaged over the AUVs "
+                "(lower = more uniform). Coordinates near a bound: share of all coordinates "
+                "within 5 % of the box width of a face. NN CV: coefficient of variation of "
+                "the nearest-neighbour distances in the whole decision space (lower = more "
+                "even spacing). The CSV also has the discrepancy of the whole vector and the "
+                "share of particles with any coordinate near a bound. The paper shows these "
+                "swarms as pictures only (no numbers)."
             ),
         )
         runs_table = Table(
             "init_runs", "Per seed", ["method", "seed", *INIT_MEASURES], runs, [], []
         )
-        mean = {m: {k: mean_std(per[m][k])[0] for k in INIT_MEASURES} for m in METHODS}
         n, _ = setup.resolved_budget()
         findings = [
             _compare_sentence(
-                "Against uniform random initialisation, CPB",
-                mean["cpb"],
-                mean["random"],
+                "CPB against uniform random initialisation", per["cpb"], per["random"]
             ),
             _compare_sentence(
-                "Pre-iteration changes the Chebyshev swarm's",
-                mean["chebyshev+pre"],
-                mean["chebyshev"],
+                "Pre-iteration (Chebyshev + pre-iteration against Chebyshev)",
+                per["chebyshev+pre"],
+                per["chebyshev"],
             ),
             _compare_sentence(
-                "Boundary injection changes the swarm's", mean["cpb"], mean["chebyshev+pre"]
+                "Boundary injection (CPB against Chebyshev + pre-iteration)",
+                per["cpb"],
+                per["chebyshev+pre"],
             ),
         ]
         return Section(
@@ -292,8 +303,9 @@ class InitExperiment(Experiment):
                 "cover the search space better than PSO's uniform random draw?"
             ),
             method=(
-                f"{n} particles drawn by each of the four methods, {setup.describe()}; "
-                "each swarm measured for uniformity and coverage of the box's edges."
+                f"{n} particles drawn by each of the four methods in scenario "
+                f"`{setup.loaded.scenario.name}`, {setup.seeds_text}; each swarm measured for "
+                "uniformity and for coverage of the box's faces."
             ),
             tables=[table],
             data_tables=[runs_table],
@@ -356,18 +368,22 @@ class InitExperiment(Experiment):
             )
 
 
-def _compare_sentence(lead: str, new: Mapping[str, float], old: Mapping[str, float]) -> str:
+def _compare_sentence(lead: str, new: Mapping[str, list], old: Mapping[str, list]) -> str:
+    """Mean of each shown measure, old → new, with the paired test over the seeds."""
     parts = []
-    for k, (title, digits) in INIT_MEASURES.items():
-        if k == "cd_full":
-            continue
-        a, b = new[k], old[k]
-        better = (a < b) if "↓" in title else (a > b)
+    for k in INIT_SHOWN:
+        title, digits = INIT_MEASURES[k]
+        a, b = mean_std(new[k])[0], mean_std(old[k])[0]
+        if fmt(a, digits) == fmt(b, digits):
+            verdict = "no change"
+        else:
+            verdict = "better" if ((a < b) if "↓" in title else (a > b)) else "worse"
+        p = paired_wilcoxon(new[k], old[k])
         parts.append(
-            f"{title.rstrip(' ↑↓')} {fmt(b, digits)} → {fmt(a, digits)} "
-            f"({'better' if better else 'worse' if a != b else 'same'})"
+            f"{title.rstrip(' ↑↓')} {fmt(b, digits)} → {fmt(a, digits)} ({verdict}, "
+            f"p = {p_value(p)})"
         )
-    return f"{lead} (mean over seeds): " + "; ".join(parts) + "."
+    return f"{lead}, mean over seeds: " + "; ".join(parts) + "."
 
 
 # --- ablation (Figs 6–7) ---------------------------------------------------------------
@@ -490,6 +506,7 @@ class AblationExperiment(Experiment):
                 _curves_table("ablation_curves", "Convergence bands", "variant", curves),
             ],
             findings=findings,
+            headline=(0, 1),
             data={"curves": curves},
         )
 
@@ -675,6 +692,7 @@ class SensitivityExperiment(Experiment):
                 ),
             ],
             findings=findings,
+            headline=(0, 1, 2),
             data={"curves": curves},
         )
 
@@ -835,6 +853,7 @@ class ComparisonExperiment(Experiment):
                 ),
             ],
             findings=findings,
+            headline=(1, 2),
             data={"plans": plans},
         )
 
@@ -890,8 +909,14 @@ class ComparisonExperiment(Experiment):
                     FigureRef(
                         f"figures/{stem}_{view}.png",
                         f"{what}: {NAMES[a]}'s median plan (seed {seed}, total fitness "
-                        f"{fmt(ps[i]['total_fitness'], 1)}), "
-                        f"{'from above' if view == 'top' else 'in 3-D'}.",
+                        f"{fmt(ps[i]['total_fitness'], 1)}, "
+                        + (
+                            "feasible"
+                            if ps[i]["feasible"]
+                            else f"INFEASIBLE: {ps[i]['violations']} violations marked ✕"
+                        )
+                        + "), "
+                        + ("from above." if view == "top" else "in 3-D."),
                     )
                 )
         file = "fig20_fitness_curves.png"
@@ -1079,6 +1104,7 @@ class DynamicExperiment(Experiment):
                 ),
             ],
             findings=findings,
+            headline=(0, 1),
             data={"runs": runs},
         )
 

@@ -64,6 +64,8 @@ def _md_table(t: Table) -> list[str]:
 def markdown_report(sections: Sequence[Section], header: Sequence[str]) -> str:
     lines = ["# Reproduction of Sun & Lv (2025) with auvfleet", "", INTRO, ""]
     lines += [f"- {h}" for h in header] + [""]
+    lines += ["## Summary", ""]
+    lines += [f"- **{s.title}.** {s.findings[i]}" for s in sections for i in s.headline] + [""]
     lines += ["## Contents", ""] + [f"- {s.title}" for s in sections] + [""]
     for s in sections:
         lines += [f"## {s.title}", "", f"**What it asks.** {s.question}", ""]
@@ -108,6 +110,11 @@ def html_report(sections: Sequence[Section], header: Sequence[str], folder: Path
         )
         parts.append(f"<p>{text}</p>")
     parts.append("<ul>" + "".join(f"<li>{e(h)}</li>" for h in header) + "</ul>")
+    parts.append("<h2>Summary</h2><ul>")
+    parts += [
+        f"<li><b>{e(s.title)}.</b> {e(s.findings[i])}</li>" for s in sections for i in s.headline
+    ]
+    parts.append("</ul>")
     parts.append("<h2>Contents</h2><ul>")
     parts += [f"<li><a href='#{s.experiment}'>{e(s.title)}</a></li>" for s in sections]
     parts.append("</ul>")

@@ -59,6 +59,7 @@ class Section:
     data_tables: list[Table] = field(default_factory=list)  # CSV only (per run, curves)
     figures: list[FigureRef] = field(default_factory=list)
     findings: list[str] = field(default_factory=list)
+    headline: tuple[int, ...] = (0,)  # the findings the report's summary repeats
     problems: list[str] = field(default_factory=list)
     data: dict[str, Any] = field(default_factory=dict)  # what draw() needs of summarise()
 
