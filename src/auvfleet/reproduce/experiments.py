@@ -526,8 +526,10 @@ class AblationExperiment(Experiment):
                 "Fig. 7: with and without the hybrid perturbation",
             ),
         ):
+            pair = {"IMOPSO": curves["IMOPSO"], other: curves[other]}
+            tail = max(1, curves["IMOPSO"].shape[1] // 5)
             plot_convergence_bands(
-                [(caption, {"IMOPSO": curves["IMOPSO"], other: curves[other]})],
+                [(caption, pair), (f"from iteration {tail}", pair, tail)],
                 _figure(out, file),
                 title=caption.split(": ", 1)[1].capitalize(),
                 colour_keys={"IMOPSO": "imopso", other: "pso"},
@@ -536,7 +538,8 @@ class AblationExperiment(Experiment):
                 FigureRef(
                     f"figures/{file}",
                     f"{caption}: best-so-far fitness, median and IQR band over "
-                    f"{len(setup.seeds)} seeds.",
+                    f"{len(setup.seeds)} seeds; right, the same from iteration {tail}, where "
+                    "the two separate.",
                 )
             )
 

@@ -72,8 +72,10 @@ def plot_convergence_bands(
 
     Parameters
     ----------
-    panels : sequence of (str, mapping of str to array (n_runs, n_iterations))
-        Per panel its title and, per curve label, the runs' best-so-far histories.
+    panels : sequence of (str, mapping of str to array (n_runs, n_iterations)[, int])
+        Per panel its title, per curve label the runs' best-so-far histories, and
+        optionally the first iteration to show (a zoom on the tail, where the curves of
+        close variants separate).
     path : str or PathLike
         The PNG to write; missing folders are created.
     title : str
@@ -92,16 +94,17 @@ def plot_convergence_bands(
     fig = Figure(figsize=(6.4 * min(n, 3), 4.6 * ((n + 2) // 3)), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     titles, labels, scales, runs = [], [], [], []
-    for k, (panel_title, curves) in enumerate(panels):
+    for k, (panel_title, curves, *first) in enumerate(panels):
+        start = int(first[0]) if first else 0
         ax = fig.add_subplot((n + 2) // 3, min(n, 3), k + 1)
         keys = {lab: (colour_keys or {}).get(lab, lab) for lab in curves}
         colours = _algorithm_colours(list(keys.values()))
         medians = []
         for lab, c in curves.items():
             c = np.asarray(c, dtype=np.float64)
-            med, lo, hi = convergence_bands(c)
+            med, lo, hi = (a[start:] for a in convergence_bands(c))
             medians.append(np.concatenate([med, lo, hi]))
-            it = np.arange(med.size)
+            it = np.arange(start, start + med.size)
             col = colours[keys[lab]]
             ax.fill_between(it, lo, hi, color=col, alpha=0.18, lw=0)
             final = med[-1]
@@ -117,7 +120,7 @@ def plot_convergence_bands(
         labels.append(tuple(curves))
         scales.append(yscale)
         runs.append(tuple(len(np.asarray(c)) for c in curves.values()))
-    fig.suptitle(title + " — median and interquartile band over seeds", fontsize=11.5)
+    fig.suptitle(f"{title}\nmedian and interquartile band over seeds", fontsize=11)
     info = BandFigureInfo(tuple(titles), tuple(labels), tuple(scales), tuple(runs))
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
