@@ -48,7 +48,8 @@ def scenario_file(tmp_path_factory, small_scenario_text) -> Path:
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory, scenario_file):
     """Each experiment on its own (one worker, no figures), then `all` in the same folder,
-    which must find every task stored and only write the report."""
+    which must find every task stored and only draw the figures (two workers) and write
+    the report."""
     out = tmp_path_factory.mktemp("reproduction")
     logs = {}
     for name in EXPERIMENTS:
@@ -78,7 +79,7 @@ def reproduced(tmp_path_factory, scenario_file):
             str(SEEDS),
             *BUDGET,
             "--workers",
-            "1",
+            "2",  # the figures are drawn by two worker processes
             "--out",
             str(out),
         ]

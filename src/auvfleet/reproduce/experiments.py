@@ -127,8 +127,17 @@ class Experiment:
     def summarise(self, setup: Setup, results: Results) -> Section:
         raise NotImplementedError
 
-    def draw(self, setup: Setup, results: Results, out: Path, section: Section) -> None:
-        """Draw the figures into ``out/figures`` and list them in ``section``."""
+    def figure_jobs(self, setup: Setup, section: Section) -> list[tuple[str, tuple]]:
+        """The independent pieces of the figure drawing, as (method name, arguments).
+
+        Each method is called as ``method(setup, out, section, *arguments)``, draws into
+        ``out/figures`` and appends its figures (and any problem) to ``section``; the
+        pieces may run in separate processes (:func:`draw_figures`).
+        """
+        return [("draw", ())]
+
+    def draw(self, setup: Setup, out: Path, section: Section) -> None:
+        """Draw every figure into ``out/figures`` and list them in ``section``."""
 
 
 # --- helpers ---------------------------------------------------------------------------
@@ -312,7 +321,7 @@ class InitExperiment(Experiment):
             findings=findings,
         )
 
-    def draw(self, setup, results, out, section):
+    def draw(self, setup, out, section):
         from auvfleet.planning.init_quality import boundary_count, initial_populations
         from auvfleet.planning.problem import problem_from_scenario
         from auvfleet.viz.init_figures import plot_init_scatter
@@ -510,7 +519,7 @@ class AblationExperiment(Experiment):
             data={"curves": curves},
         )
 
-    def draw(self, setup, results, out, section):
+    def draw(self, setup, out, section):
         from auvfleet.viz.sweep_figures import plot_convergence_bands
 
         curves = section.data["curves"]
@@ -699,7 +708,7 @@ class SensitivityExperiment(Experiment):
             data={"curves": curves},
         )
 
-    def draw(self, setup, results, out, section):
+    def draw(self, setup, out, section):
         from auvfleet.viz.sweep_figures import plot_convergence_bands
 
         file = "sensitivity_convergence.png"
@@ -894,34 +903,41 @@ class ComparisonExperiment(Experiment):
             note="Relative differences carry over between scenes better than absolute values.",
         )
 
-    def draw(self, setup, results, out, section):
+    def figure_jobs(self, setup, section):
+        return [("draw_plan", (a,)) for a in ALGORITHMS] + [("draw_curves", ())]
+
+    def draw_plan(self, setup, out, section, a):
+        """Figs 15–19: the algorithm's median plan, re-run, from above and in 3-D."""
         from auvfleet.viz.plan_figures import plot_plan_3d, plot_plan_top
-        from auvfleet.viz.sweep_figures import plot_convergence_bands
 
         fig_no = {"ga": 15, "boa": 16, "gwo": 17, "woa": None, "pso": 18, "imopso": 19}
-        for a, ps in section.data["plans"].items():
-            i = median_index([p["total_fitness"] for p in ps], setup.seeds)
-            seed = setup.seeds[i]
-            scene, plan = _rerun_plan(setup, a, seed, setup.budget(), ps[i], section.problems)
-            stem = f"fig{fig_no[a]:02d}_{a}" if fig_no[a] else f"extra_{a}"
-            plot_plan_top(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_top.png"))
-            plot_plan_3d(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_3d.png"))
-            what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
-            for view in ("top", "3d"):
-                section.figures.append(
-                    FigureRef(
-                        f"figures/{stem}_{view}.png",
-                        f"{what}: {NAMES[a]}'s median plan (seed {seed}, total fitness "
-                        f"{fmt(ps[i]['total_fitness'], 1)}, "
-                        + (
-                            "feasible"
-                            if ps[i]["feasible"]
-                            else f"INFEASIBLE: {ps[i]['violations']} violations marked ✕"
-                        )
-                        + "), "
-                        + ("from above." if view == "top" else "in 3-D."),
-                    )
+        ps = section.data["plans"][a]
+        i = median_index([p["total_fitness"] for p in ps], setup.seeds)
+        seed = setup.seeds[i]
+        scene, plan = _rerun_plan(setup, a, seed, setup.budget(), ps[i], section.problems)
+        stem = f"fig{fig_no[a]:02d}_{a}" if fig_no[a] else f"extra_{a}"
+        plot_plan_top(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_top.png"))
+        plot_plan_3d(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_3d.png"))
+        what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
+        verdict = (
+            "feasible"
+            if ps[i]["feasible"]
+            else f"INFEASIBLE: {ps[i]['violations']} violations marked ✕"
+        )
+        for view in ("top", "3d"):
+            section.figures.append(
+                FigureRef(
+                    f"figures/{stem}_{view}.png",
+                    f"{what}: {NAMES[a]}'s median plan (seed {seed}, total fitness "
+                    f"{fmt(ps[i]['total_fitness'], 1)}, {verdict}), "
+                    + ("from above." if view == "top" else "in 3-D."),
                 )
+            )
+
+    def draw_curves(self, setup, out, section):
+        """Fig. 20: the six planners' fitness curves."""
+        from auvfleet.viz.sweep_figures import plot_convergence_bands
+
         file = "fig20_fitness_curves.png"
         plot_convergence_bands(
             [
@@ -1111,45 +1127,45 @@ class DynamicExperiment(Experiment):
             data={"runs": runs},
         )
 
-    def draw(self, setup, results, out, section):
+    def figure_jobs(self, setup, section):
+        return [("draw_mission", (a,)) for a in ALGORITHMS] + [("draw_curves", ())]
+
+    def draw_mission(self, setup, out, section, a):
+        """Figs 21–25: the mission after the algorithm's plan, median seed by energy."""
         from auvfleet.mission.simulate import run_mission
         from auvfleet.viz.mission_figures import plot_mission_3d, plot_mission_top
-        from auvfleet.viz.sweep_figures import plot_convergence_bands
 
         from .tasks import mission_summary
 
         fig_no = {"ga": 21, "boa": 22, "gwo": 23, "woa": None, "pso": 24, "imopso": 25}
+        rs = section.data["runs"][a]
+        i = median_index([r["mission"]["energy"] for r in rs], setup.seeds)
+        seed = setup.seeds[i]
+        scene, plan = _rerun_plan(setup, a, seed, setup.budget(), rs[i]["plan"], section.problems)
+        mission = run_mission(setup.loaded.scenario, scene.env, plan, seed=seed, algorithm=a)
+        if mission_summary(mission) != rs[i]["mission"]:
+            section.problems.append(
+                f"{a} seed {seed}: the mission re-run for the figure differs from the stored one"
+            )
+        stem = f"fig{fig_no[a]:02d}_{a}_mission" if fig_no[a] else f"extra_{a}_mission"
+        plot_mission_top(scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_top.png"))
+        plot_mission_3d(scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_3d.png"))
+        what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
+        for view in ("top", "3d"):
+            section.figures.append(
+                FigureRef(
+                    f"figures/{stem}_{view}.png",
+                    f"{what}: the mission after {NAMES[a]}'s global plan (seed {seed}, the "
+                    f"median by energy), {'from above' if view == 'top' else 'in 3-D'}; "
+                    "red balls mark where the executed track departs from the global path.",
+                )
+            )
+
+    def draw_curves(self, setup, out, section):
+        """The global planners' cost curves before the missions."""
+        from auvfleet.viz.sweep_figures import plot_convergence_bands
+
         runs = section.data["runs"]
-        for a, rs in runs.items():
-            i = median_index([r["mission"]["energy"] for r in rs], setup.seeds)
-            seed = setup.seeds[i]
-            scene, plan = _rerun_plan(
-                setup, a, seed, setup.budget(), rs[i]["plan"], section.problems
-            )
-            mission = run_mission(setup.loaded.scenario, scene.env, plan, seed=seed, algorithm=a)
-            again = mission_summary(mission)
-            if again != rs[i]["mission"]:
-                section.problems.append(
-                    f"{a} seed {seed}: the mission re-run for the figure differs from the "
-                    "stored one"
-                )
-            stem = f"fig{fig_no[a]:02d}_{a}_mission" if fig_no[a] else f"extra_{a}_mission"
-            plot_mission_top(
-                scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_top.png")
-            )
-            plot_mission_3d(
-                scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_3d.png")
-            )
-            what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
-            for view in ("top", "3d"):
-                section.figures.append(
-                    FigureRef(
-                        f"figures/{stem}_{view}.png",
-                        f"{what}: the mission after {NAMES[a]}'s global plan (seed {seed}, the "
-                        f"median by energy), {'from above' if view == 'top' else 'in 3-D'}; "
-                        "red balls mark where the executed track departs from the global path.",
-                    )
-                )
         file = "dynamic_cost_curves.png"
         plot_convergence_bands(
             [

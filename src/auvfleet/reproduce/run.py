@@ -20,8 +20,9 @@ from pathlib import Path
 
 from auvfleet.scenario.load import LoadedScenario
 
-from .engine import Progress, SweepReport, run_sweep
+from .engine import Progress, SweepInterrupted, SweepReport, run_sweep
 from .experiments import EXPERIMENTS, Setup
+from .figures import draw_figures
 from .report import write_reports
 from .sections import Section, write_csv
 from .store import TaskStore
@@ -85,16 +86,18 @@ def reproduce(
         outcome.wall_s = time.perf_counter() - t0
         return outcome
     for name in names:
-        exp = EXPERIMENTS[name]
-        section = exp.summarise(setup, sweep.results)
+        section = EXPERIMENTS[name].summarise(setup, sweep.results)
         for table in section.tables + section.data_tables:
             path = out / f"{table.name}.csv"
             write_csv(path, table.columns, table.rows)
             outcome.written.append(path)
-        if figures:
-            exp.draw(setup, sweep.results, out, section)
-            outcome.written += [out / f.file for f in section.figures]
         outcome.sections.append(section)
+    if figures:
+        try:
+            draw_figures(setup, out, outcome.sections, workers)
+        except KeyboardInterrupt:
+            raise SweepInterrupted(len(sweep.results), 0) from None
+        outcome.written += [out / f.file for s in outcome.sections for f in s.figures]
     outcome.wall_s = time.perf_counter() - t0
     header = [
         f"Command: `{command}`" if command else "",
