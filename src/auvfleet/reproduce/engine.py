@@ -194,6 +194,16 @@ def extract(spec: TaskSpec, source_result: dict[str, Any]) -> dict[str, Any]:
     return {"plan": source_result["plan"]}
 
 
+def _collect(future, spec: TaskSpec, finished, failed) -> None:
+    """Hand a finished future's result (concurrent.futures or Dask) on, or its error."""
+    try:
+        result, elapsed = future.result()
+    except Exception as exc:  # a task's failure is reported, the sweep goes on
+        failed(spec, exc)
+    else:
+        finished(spec, result, elapsed)
+
+
 def _run_here(pending: Sequence[TaskSpec], loaded, finished, failed) -> None:
     for spec in pending:
         try:
@@ -244,13 +254,7 @@ def _run_pool(pending: Sequence[TaskSpec], loaded, workers: int, finished, faile
         while remaining:
             done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
             for fut in done:
-                spec = futures[fut]
-                try:
-                    result, elapsed = fut.result()
-                except Exception as exc:
-                    failed(spec, exc)
-                else:
-                    finished(spec, result, elapsed)
+                _collect(fut, futures[fut], finished, failed)
     except BaseException:
         _stop_pool(pool)
         raise
@@ -298,13 +302,7 @@ def _run_dask(pending: Sequence[TaskSpec], loaded, client, finished, failed) -> 
     }
     try:
         for fut in as_completed(futures):
-            spec = futures[fut]
-            try:
-                result, elapsed = fut.result()
-            except Exception as exc:
-                failed(spec, exc)
-            else:
-                finished(spec, result, elapsed)
+            _collect(fut, futures[fut], finished, failed)
     except BaseException:
         client.cancel(list(futures))
         raise
