@@ -215,21 +215,8 @@ def environment_figure(
     labels_3d = _draw_3d(ax3, env, scenario, norm, cmap)
     mappable, labels_2d, blockers_2d = _draw_top_view(ax2, env, scenario, norm, cmap)
 
-    ax2.apply_aspect()
-    pos = ax2.get_position()
-    cax = fig.add_axes((pos.x1 + 0.012, pos.y0, 0.012, pos.height))
-    cbar = fig.colorbar(mappable, cax=cax)
-    cbar.set_label("depth [m]")
-    cbar.ax.invert_yaxis()  # deeper is further down, as in the water
-
-    fig.legend(
-        handles=_legend_handles(env, scenario),
-        loc="lower center",
-        ncol=6,
-        frameon=False,
-        fontsize=9,
-        bbox_to_anchor=(0.5, 0.0),
-    )
+    _depth_colourbar(fig, mappable, _beside(ax2, 0.012, 0.012))
+    _legend_below(fig, _legend_handles(env, scenario), ncol=6, fontsize=9)
     title = f"Scenario '{scenario.name}'"
     if getattr(scenario, "description", ""):
         title += f": {scenario.description}"
@@ -359,6 +346,36 @@ def currents_figure(env: Environment) -> tuple[Figure, FigureInfo]:
         layers_z=tuple(float(z) for z in layers_z),
     )
     return fig, info
+
+
+# --- figure furniture shared by the scene figures -------------------------------------
+
+
+def _beside(ax: Axes, gap: float, width: float) -> tuple[float, float, float, float]:
+    """A colour bar's rectangle (figure coordinates) right of ``ax`` once its aspect is set."""
+    ax.apply_aspect()
+    pos = ax.get_position()
+    return (pos.x1 + gap, pos.y0, width, pos.height)
+
+
+def _depth_colourbar(fig: Figure, mappable, rect: tuple[float, float, float, float]):
+    """The depth colour bar in ``rect``; deeper is further down, as in the water."""
+    cbar = fig.colorbar(mappable, cax=fig.add_axes(rect))
+    cbar.set_label("depth [m]")
+    cbar.ax.invert_yaxis()
+    return cbar
+
+
+def _legend_below(fig: Figure, handles: Sequence[Artist], ncol: int, fontsize: float) -> None:
+    """The figure's legend centred along its bottom edge, without a frame."""
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncol=ncol,
+        frameon=False,
+        fontsize=fontsize,
+        bbox_to_anchor=(0.5, 0.0),
+    )
 
 
 # --- saving -----------------------------------------------------------------------------

@@ -26,7 +26,7 @@ Frame and units follow SPEC §0: ENU, z up, metres; z = z_max is the sea surface
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,24 +49,27 @@ from auvfleet.viz.environment_figures import (
     _AUV_COLOURS,
     _MARKER_OFFSETS,
     DPI,
+    _beside,
+    _depth_colourbar,
     _draw_3d,
     _draw_top_view,
     _finish,
     _Label,
     _LabelPlacer,
+    _legend_below,
     _legend_handles,
     _place_labels_2d,
     _place_labels_3d,
 )
 from auvfleet.viz.plan_figures import (
     _PATH_HALO,
+    COLOURBAR_3D,
     _count_gid,
     _depth_scale,
     _draw_threat_bands,
     _draw_titles,
     _eye,
-    _grow,
-    _hidden,
+    _plot_3d_track,
     _scenario_of,
     auv_colours,
 )
@@ -320,11 +323,7 @@ def mission_top_figure(
             blockers.append(dots)
 
     n_tracks = 0
-    for j, name in enumerate(result.obstacle_names):
-        track = np.asarray(result.trace.obstacle_positions, dtype=np.float64)[:, j]
-        track = track[np.all(np.isfinite(track), axis=1)]
-        if not len(track):
-            continue
+    for name, track in _obstacle_tracks(result):
         (line,) = ax.plot(track[:, 0], track[:, 1], color=OBSTACLE_TRACK_COLOUR, lw=1.3)
         line.set(zorder=6.5, gid=f"obstacle-track:{name}")
         (start,) = ax.plot(*track[0, :2], ls="", marker="o", ms=4.5, mfc="0.6", mec="k", mew=0.7)
@@ -353,22 +352,9 @@ def mission_top_figure(
         coll_labels.append(_Label(f"{c.auv} × {c.with_}", (x, y), "marker", None, 7.5))
 
     _show_all(ax, env, result)
-    ax.apply_aspect()
-    pos = ax.get_position()
-    cax = fig.add_axes((pos.x1 + 0.015, pos.y0, 0.018, pos.height))
-    cbar = fig.colorbar(mappable, cax=cax)
-    cbar.set_label("depth [m]")
-    cbar.ax.invert_yaxis()  # deeper is further down, as in the water
-
+    _depth_colourbar(fig, mappable, _beside(ax, 0.015, 0.018))
     handles = _mission_legend_handles(env, scenario, result, colours, top_view=True)
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=4,
-        frameon=False,
-        fontsize=8.5,
-        bbox_to_anchor=(0.5, 0.0),
-    )
+    _legend_below(fig, handles, ncol=4, fontsize=8.5)
     title, verdict = _titles(scenario.name, result)
     ax.set_title("top view (seabed coloured by depth)", fontsize=10)
     _draw_titles(fig, title, verdict, result.success, y=0.975)  # green or red
@@ -427,26 +413,11 @@ def mission_3d_figure(
             (line,) = ax.plot(*gp.T, color=col, lw=1.1, ls=_GLOBAL_STYLE, zorder=8.2)
             line.set_gid(f"global:{name}")
         ex = _xyz(result.executed_paths, i)
-        if not len(ex):
-            continue
-        # As in the plan's 3-D view: what the seabed or a solid hides is drawn dotted.
-        hidden = _hidden(env, ex, eye)
-        shown = ex.copy()
-        shown[~_grow(~hidden)] = np.nan
-        (line,) = ax.plot(*shown.T, color=col, lw=2.0, zorder=8.5, path_effects=_PATH_HALO)
-        line.set_gid(f"executed:{name}")
-        if hidden.any():
-            behind = ex.copy()
-            behind[~_grow(hidden)] = np.nan
-            (dots,) = ax.plot(*behind.T, color=col, lw=1.5, ls=(0, (1, 1.6)), zorder=8.4)
-            dots.set_gid(f"executed-hidden:{name}")
+        if len(ex):
+            _plot_3d_track(ax, env, ex, eye, col, f"executed:{name}", f"executed-hidden:{name}")
 
     n_tracks = 0
-    for j, name in enumerate(result.obstacle_names):
-        track = np.asarray(result.trace.obstacle_positions, dtype=np.float64)[:, j]
-        track = track[np.all(np.isfinite(track), axis=1)]
-        if not len(track):
-            continue
+    for name, track in _obstacle_tracks(result):
         (line,) = ax.plot(*track.T, color=OBSTACLE_TRACK_COLOUR, lw=1.3, zorder=8.0)
         line.set_gid(f"obstacle-track:{name}")
         end = ax.scatter(
@@ -471,20 +442,9 @@ def mission_3d_figure(
         )
         marks.set(linewidths=0.9, zorder=12, gid="collision")
 
-    cax = fig.add_axes((0.87, 0.22, 0.018, 0.6))
-    cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax)
-    cbar.set_label("depth [m]")
-    cbar.ax.invert_yaxis()
-
+    _depth_colourbar(fig, ScalarMappable(norm=norm, cmap=cmap), COLOURBAR_3D)
     handles = _mission_legend_handles(env, scenario, result, colours, top_view=False)
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=4,
-        frameon=False,
-        fontsize=8.5,
-        bbox_to_anchor=(0.5, 0.0),
-    )
+    _legend_below(fig, handles, ncol=4, fontsize=8.5)
     title, verdict = _titles(scenario.name, result)
     _draw_titles(fig, title, verdict, result.success, y=0.97)
 
@@ -643,6 +603,17 @@ def _xyz(arrays: Sequence[np.ndarray], i: int) -> np.ndarray:
         return np.empty((0, 3))
     a = np.asarray(arrays[i], dtype=np.float64).reshape(-1, 3)
     return a[np.all(np.isfinite(a), axis=1)]
+
+
+def _obstacle_tracks(result: MissionResult) -> Iterator[tuple[str, np.ndarray]]:
+    """Each moving obstacle's name and its true track (T, 3), the unknown steps left out;
+    obstacles with no known position are skipped."""
+    positions = np.asarray(result.trace.obstacle_positions, dtype=np.float64)
+    for j, name in enumerate(result.obstacle_names):
+        track = positions[:, j]
+        track = track[np.all(np.isfinite(track), axis=1)]
+        if len(track):
+            yield name, track
 
 
 def _obstacle_radius(env: Environment, scenario: Scenario, name: str) -> float:

@@ -53,11 +53,14 @@ from auvfleet.viz.environment_figures import (
     _AUV_COLOURS,
     _MARKER_OFFSETS,
     DPI,
+    _beside,
+    _depth_colourbar,
     _draw_3d,
     _draw_top_view,
     _finish,
     _Label,
     _LabelPlacer,
+    _legend_below,
     _legend_handles,
     _place_labels_2d,
     _place_labels_3d,
@@ -82,6 +85,8 @@ __all__ = [
 FIGSIZE_PLAN_TOP = (10.5, 10.6)
 FIGSIZE_PLAN_3D = (12.5, 9.5)
 FIGSIZE_CONVERGENCE = (9.5, 7.5)
+#: Where the 3-D views put their depth colour bar (figure coordinates).
+COLOURBAR_3D = (0.87, 0.22, 0.018, 0.6)
 
 #: Interval of the time ticks along the paths [s]; every ``TIME_TICK_MAJOR``-th is larger.
 TIME_TICK = 20.0
@@ -407,22 +412,9 @@ def plan_top_figure(
     blockers += vio_marks
     _show_outside(ax, env, result)
 
-    ax.apply_aspect()
-    pos = ax.get_position()
-    cax = fig.add_axes((pos.x1 + 0.015, pos.y0, 0.018, pos.height))
-    cbar = fig.colorbar(mappable, cax=cax)
-    cbar.set_label("depth [m]")
-    cbar.ax.invert_yaxis()  # deeper is further down, as in the water
-
+    _depth_colourbar(fig, mappable, _beside(ax, 0.015, 0.018))
     handles = _plan_legend_handles(env, scenario, result, colours, top_view=True)
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=4,
-        frameon=False,
-        fontsize=8.5,
-        bbox_to_anchor=(0.5, 0.0),
-    )
+    _legend_below(fig, handles, ncol=4, fontsize=8.5)
     title, verdict = _titles(result)
     ax.set_title("top view (seabed coloured by depth)", fontsize=10)
     _draw_titles(fig, title, verdict, result.feasible, y=0.975)
@@ -481,18 +473,7 @@ def plan_3d_figure(
     eye = _eye(ax)
     for p, col in zip(result.paths, colours, strict=True):
         pts = np.asarray(p.points, dtype=np.float64)
-        # matplotlib draws a line over or under a whole surface, never partly behind it:
-        # the samples the seabed or a solid hides from the eye are drawn dotted instead.
-        hidden = _hidden(env, pts, eye)
-        shown = pts.copy()
-        shown[~_grow(~hidden)] = np.nan  # the two styles share the samples where they meet
-        (line,) = ax.plot(*shown.T, color=col, lw=2.0, zorder=8.5, path_effects=_PATH_HALO)
-        line.set_gid(f"path:{p.auv}")
-        if hidden.any():
-            behind = pts.copy()
-            behind[~_grow(hidden)] = np.nan
-            (dots,) = ax.plot(*behind.T, color=col, lw=1.5, ls=(0, (1, 1.6)), zorder=8.4)
-            dots.set_gid(f"path-hidden:{p.auv}")
+        _plot_3d_track(ax, env, pts, eye, col, f"path:{p.auv}", f"path-hidden:{p.auv}")
         knots = np.asarray(p.knots, dtype=np.float64).reshape(-1, 3)
         knot_hidden = _hidden(env, knots, eye)
         for mask, alpha in ((~knot_hidden, 1.0), (knot_hidden, 0.35)):
@@ -525,20 +506,9 @@ def plan_3d_figure(
         marks.set_gid("violation")
         n_vio = len(pos)
 
-    cax = fig.add_axes((0.87, 0.22, 0.018, 0.6))
-    cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax)
-    cbar.set_label("depth [m]")
-    cbar.ax.invert_yaxis()
-
+    _depth_colourbar(fig, ScalarMappable(norm=norm, cmap=cmap), COLOURBAR_3D)
     handles = _plan_legend_handles(env, scenario, result, colours, top_view=False)
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=5,
-        frameon=False,
-        fontsize=8.5,
-        bbox_to_anchor=(0.5, 0.0),
-    )
+    _legend_below(fig, handles, ncol=5, fontsize=8.5)
     title, verdict = _titles(result)
     _draw_titles(fig, title, verdict, result.feasible, y=0.97)
 
@@ -842,6 +812,32 @@ def _show_outside(ax: Axes, env: Environment, result: PlanResult) -> None:
     pad = 0.01 * max(x1 - x0, y1 - y0)
     ax.set_xlim(lo[0] - pad * (lo[0] < x0), hi[0] + pad * (hi[0] > x1))
     ax.set_ylim(lo[1] - pad * (lo[1] < y0), hi[1] + pad * (hi[1] > y1))
+
+
+def _plot_3d_track(
+    ax: Axes3D,
+    env: Environment,
+    pts: np.ndarray,
+    eye: np.ndarray,
+    col: str,
+    gid: str,
+    gid_hidden: str,
+) -> None:
+    """A path or track in 3-D, solid where it is seen and dotted where it is hidden.
+
+    matplotlib draws a line over or under a whole surface, never partly behind it: the
+    samples the seabed or a solid hides from the eye are drawn dotted instead.
+    """
+    hidden = _hidden(env, pts, eye)
+    shown = pts.copy()
+    shown[~_grow(~hidden)] = np.nan  # the two styles share the samples where they meet
+    (line,) = ax.plot(*shown.T, color=col, lw=2.0, zorder=8.5, path_effects=_PATH_HALO)
+    line.set_gid(gid)
+    if hidden.any():
+        behind = pts.copy()
+        behind[~_grow(hidden)] = np.nan
+        (dots,) = ax.plot(*behind.T, color=col, lw=1.5, ls=(0, (1, 1.6)), zorder=8.4)
+        dots.set_gid(gid_hidden)
 
 
 def _eye(ax: Axes3D) -> np.ndarray:
