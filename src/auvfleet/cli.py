@@ -471,7 +471,7 @@ def _cmd_init_quality(args) -> int:
     import numpy as np
 
     from auvfleet.environment.build import build_environment
-    from auvfleet.io.atomic import write_text_atomic
+    from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
     from auvfleet.planning.init_quality import (
         MEASURES,
         boundary_count,
@@ -497,8 +497,7 @@ def _cmd_init_quality(args) -> int:
     }
     write_text_atomic(written[0], json.dumps(doc, indent=1) + "\n")
     columns = ["method", *MEASURES, "time_ms"]
-    lines = [",".join(columns)] + [",".join(str(row[c]) for c in columns) for row in rows]
-    write_text_atomic(written[1], "\n".join(lines) + "\n")
+    write_csv_atomic(written[1], columns, ([row[c] for c in columns] for row in rows))
     if not args.no_figures:
         from auvfleet.viz.init_figures import plot_init_scatter
 

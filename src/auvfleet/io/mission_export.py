@@ -21,8 +21,6 @@ then a rename), so a reader never sees a half-written file.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 from pathlib import Path
@@ -30,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
 from auvfleet.io.plan_export import _plain
 from auvfleet.mission.result import MissionResult, MissionTrace
 
@@ -156,25 +154,19 @@ def write_trajectories_csv(path: str | Path, result: MissionResult) -> None:
     pos = np.asarray(trace.positions, dtype=np.float64)
     heading = np.asarray(trace.headings, dtype=np.float64)
     speed = np.asarray(trace.speeds, dtype=np.float64)
-    rows = active_rows(trace.active)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(TRAJECTORY_HEADER)
-    for i, name in enumerate(result.names):
-        for k in np.flatnonzero(rows[:, i]):
-            x, y, z = pos[k, i]
-            writer.writerow(
-                [
-                    name,
-                    _num(t[k], 4),
-                    _num(x, 4),
-                    _num(y, 4),
-                    _num(z, 4),
-                    _num(heading[k, i], 6),
-                    _num(speed[k, i], 4),
-                ]
-            )
-    write_text_atomic(path, buf.getvalue())
+    active = active_rows(trace.active)
+    rows = (
+        [
+            name,
+            _num(t[k], 4),
+            *(_num(c, 4) for c in pos[k, i]),
+            _num(heading[k, i], 6),
+            _num(speed[k, i], 4),
+        ]
+        for i, name in enumerate(result.names)
+        for k in np.flatnonzero(active[:, i])
+    )
+    write_csv_atomic(path, TRAJECTORY_HEADER, rows)
 
 
 def write_obstacles_csv(path: str | Path, result: MissionResult) -> None:
@@ -192,14 +184,12 @@ def write_obstacles_csv(path: str | Path, result: MissionResult) -> None:
     _check_trace(trace, len(result.names), len(result.obstacle_names))
     t = np.asarray(trace.t, dtype=np.float64)
     pos = np.asarray(trace.obstacle_positions, dtype=np.float64)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(OBSTACLE_HEADER)
-    for j, name in enumerate(result.obstacle_names):
-        for k in range(t.size):
-            x, y, z = pos[k, j]
-            writer.writerow([name, _num(t[k], 4), _num(x, 4), _num(y, 4), _num(z, 4)])
-    write_text_atomic(path, buf.getvalue())
+    rows = (
+        [name, _num(t[k], 4), *(_num(c, 4) for c in pos[k, j])]
+        for j, name in enumerate(result.obstacle_names)
+        for k in range(t.size)
+    )
+    write_csv_atomic(path, OBSTACLE_HEADER, rows)
 
 
 # --- helpers ------------------------------------------------------------------------------

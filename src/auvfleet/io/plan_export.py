@@ -7,8 +7,6 @@ Non-finite floats (an undefined minimum separation of a single AUV, say) are wri
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 from pathlib import Path
@@ -16,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
 from auvfleet.planning.plan import PlanResult
 
 FORMAT_VERSION = 1
@@ -94,10 +92,9 @@ def write_plan_json(path: str | Path, result: PlanResult) -> dict[str, Any]:
 
 def write_paths_csv(path: str | Path, result: PlanResult) -> None:
     """Write ``paths.csv`` (``auv,index,t,x,y,z``) atomically."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["auv", "index", "t", "x", "y", "z"])
-    for p in result.paths:
-        for i, (t, (x, y, z)) in enumerate(zip(p.t, p.points, strict=True)):
-            writer.writerow([p.auv, i, f"{t:.6f}", f"{x:.6f}", f"{y:.6f}", f"{z:.6f}"])
-    write_text_atomic(path, buf.getvalue())
+    rows = (
+        [p.auv, i, f"{t:.6f}", f"{x:.6f}", f"{y:.6f}", f"{z:.6f}"]
+        for p in result.paths
+        for i, (t, (x, y, z)) in enumerate(zip(p.t, p.points, strict=True))
+    )
+    write_csv_atomic(path, ["auv", "index", "t", "x", "y", "z"], rows)

@@ -3,14 +3,12 @@ and findings in words."""
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.atomic import write_csv_atomic
 
 __all__ = ["FigureRef", "Section", "Table", "fmt", "pm", "write_csv"]
 
@@ -75,12 +73,7 @@ def _cell(value: Any) -> Any:
 def write_csv(path: str | Path, columns: list[str], rows: list[list[Any]]) -> None:
     """Write a CSV atomically; floats in full precision (repr), so equal values give equal
     bytes."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([_cell(v) for v in row])
-    write_text_atomic(path, buf.getvalue())
+    write_csv_atomic(path, columns, ([_cell(v) for v in row] for row in rows))
 
 
 def fmt(value: float, digits: int = 2) -> str:
