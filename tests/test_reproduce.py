@@ -87,7 +87,7 @@ def reproduced(tmp_path_factory, scenario_file):
     return out, code, logs
 
 
-def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, capsys):
+def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, scenario_file):
     out, code, _ = reproduced
     assert code == 0
     for name in ("report.html", "report.md"):
@@ -95,6 +95,7 @@ def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, capsys):
     md = (out / "report.md").read_text()
     # The per-experiment runs computed everything; `all` recomputed nothing.
     assert "(0 computed now" in md
+    assert f"Command: `auvfleet reproduce all {scenario_file}" in md  # as given, not pytest's
     for title in ("Initial swarm", "Dynamic parameters", "Parameter sensitivity", "Six global"):
         assert title in md
     # Readable without the paper: each experiment says what it asks and what it found.

@@ -658,7 +658,7 @@ def _cmd_reproduce(args) -> int:
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
-    command = "auvfleet " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv else ""
+    command = shlex.join(["auvfleet", *args.argv])  # for the report's header
     # A SIGTERM (a scheduler's kill, a closed terminal) stops the sweep as Ctrl-C does:
     # every finished task is already stored, and the next run resumes from them.
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
@@ -675,7 +675,7 @@ def _cmd_reproduce(args) -> int:
             iterations=args.iterations,
             figures=not args.no_figures,
             progress=bar,
-            command=command if args.experiment else "",
+            command=command,
         )
     except SchedulerError as exc:
         bar.close()
@@ -753,6 +753,7 @@ class _SweepProgress:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     handlers = {
         "scenario": _cmd_scenario,
         "env": _cmd_env,
