@@ -157,14 +157,15 @@ def run_sweep(
         tick()
 
     tick()
+    n_workers = workers or os.cpu_count() or 1
     try:
         if pending:
             if client is not None:
                 _run_dask(pending, loaded, client, finished, failed)
-            elif (workers or os.cpu_count() or 1) <= 1 or len(pending) == 1:
+            elif n_workers <= 1 or len(pending) == 1:
                 _run_here(pending, loaded, finished, failed)
             else:
-                _run_pool(pending, loaded, workers or os.cpu_count() or 1, finished, failed)
+                _run_pool(pending, loaded, n_workers, finished, failed)
         for spec, source in derived:
             if source in report.results:
                 finished(spec, extract(spec, report.results[source].result), 0.0)

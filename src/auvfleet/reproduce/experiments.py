@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ import numpy as np
 from auvfleet.scenario.load import LoadedScenario
 
 from .sections import FigureRef, Section, Table, fmt, p_value, pm
-from .stats import mean_std, median_index, paired_wilcoxon, percent_change
+from .stats import convergence_bands, mean_std, median_index, paired_wilcoxon, percent_change
 from .store import StoredTask
 from .tasks import PLAN_METRICS, TaskSpec, scenario_digest
 
@@ -79,8 +80,9 @@ class Setup:
     particles: int | None = None
     iterations: int | None = None
 
-    @property
+    @cached_property
     def digest(self) -> str:
+        # Every spec carries it; hashing the scenario once per reproduction is enough.
         return scenario_digest(self.loaded)
 
     def budget(self, particles: int | None = None, iterations: int | None = None) -> dict:
@@ -163,31 +165,14 @@ def _curves(plans: Sequence[dict]) -> np.ndarray:
     return a
 
 
-def _curve_rows(label_key: str, curves: Mapping[str, np.ndarray]) -> list[list[Any]]:
-    from auvfleet.viz.sweep_figures import convergence_bands
-
+def _curves_table(name: str, title: str, label_key: str, curves) -> Table:
+    """CSV of convergence bands: per curve label and iteration the median and quartiles."""
     rows = []
     for label, c in curves.items():
         med, lo, hi = convergence_bands(c)
         rows += [[label, i, float(med[i]), float(lo[i]), float(hi[i])] for i in range(med.size)]
-    return rows
-
-
-def _curves_table(name: str, title: str, label_key: str, curves) -> Table:
     cols = [label_key, "iteration", "median_best", "q25_best", "q75_best"]
-    return Table(name, title, cols, _curve_rows(label_key, curves), [], [])
-
-
-def _runs_table(name: str, title: str, keys: list[str], runs: list[tuple[list, dict]]) -> Table:
-    """Per-run CSV: the arm's labels, then the listed fields of the summary."""
-    return Table(
-        name,
-        title,
-        keys,
-        [labels + [r[k] for k in keys[len(labels) :]] for labels, r in runs],
-        [],
-        [],
-    )
+    return Table(name, title, cols, rows, [], [])
 
 
 def _figure(out: Path, name: str) -> Path:

@@ -219,7 +219,7 @@ def _run_init(spec: TaskSpec, scene: _WorkerScene) -> dict[str, Any]:
     from auvfleet.planning.init_quality import METHODS, initial_populations, quality_measures
 
     problem = _init_problem(scene)
-    params = _resolved(spec, scene)
+    params = full_params(scene.loaded.scenario, spec.algorithm, dict(spec.params))
     pops = initial_populations(
         problem,
         params["particles"],
@@ -244,10 +244,6 @@ def _init_problem(scene: _WorkerScene):
 
         scene.problem = problem_from_scenario(scene.loaded.scenario, scene.env)
     return scene.problem
-
-
-def _resolved(spec: TaskSpec, scene: _WorkerScene) -> dict[str, Any]:
-    return full_params(scene.loaded.scenario, spec.algorithm, dict(spec.params))
 
 
 def full_params(scenario, algorithm: str, overrides: dict[str, Any]) -> dict[str, Any]:

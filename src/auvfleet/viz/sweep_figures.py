@@ -19,10 +19,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from auvfleet.reproduce.stats import convergence_bands
 from auvfleet.viz.environment_figures import DPI, _save_png_atomic
 from auvfleet.viz.plan_figures import _algorithm_colours, fitness_yscale
 
-__all__ = ["BandFigureInfo", "convergence_bands", "plot_convergence_bands"]
+__all__ = ["BandFigureInfo", "plot_convergence_bands"]
 
 
 @dataclass
@@ -34,31 +35,6 @@ class BandFigureInfo:
     yscales: tuple[str, ...]
     n_runs: tuple[tuple[int, ...], ...]
     path: Path | None = None
-
-
-def convergence_bands(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Median, 25th and 75th percentile per iteration of runs' best-so-far curves.
-
-    Parameters
-    ----------
-    curves : array_like, shape (n_runs, n_iterations)
-        Best-so-far fitness per run and iteration; non-finite values (no finite fitness
-        yet) are left out of that iteration's statistics.
-
-    Returns
-    -------
-    median, q25, q75 : ndarray, shape (n_iterations,)
-        NaN where no run has a finite value.
-    """
-    a = np.asarray(curves, dtype=np.float64)
-    if a.ndim != 2 or a.shape[0] == 0:
-        raise ValueError(f"curves must have shape (n_runs, n_iterations), got {a.shape}")
-    a = np.where(np.isfinite(a), a, np.nan)
-    out = np.full((3, a.shape[1]), np.nan)
-    ok = np.any(np.isfinite(a), axis=0)
-    if ok.any():
-        out[:, ok] = np.nanpercentile(a[:, ok], [50, 25, 75], axis=0)
-    return out[0], out[1], out[2]
 
 
 def plot_convergence_bands(
