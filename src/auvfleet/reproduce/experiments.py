@@ -190,10 +190,11 @@ def _rerun_plan(setup: Setup, algorithm: str, seed: int, params, expected: dict,
         setup.loaded.scenario, scene.env, algorithm=algorithm, seed=seed, params=dict(params)
     )
     again = plan_summary(plan)
-    if again["total_fitness"] != expected["total_fitness"]:
+    if again != expected:  # the whole summary, as the mission's re-run is checked
         problems.append(
-            f"{algorithm} seed {seed}: re-run for the figure gave total fitness "
-            f"{again['total_fitness']!r}, the sweep stored {expected['total_fitness']!r}"
+            f"{algorithm} seed {seed}: the plan re-run for the figure differs from the stored "
+            f"one (total fitness {again['total_fitness']!r}, stored "
+            f"{expected['total_fitness']!r})"
         )
     return scene, plan
 
