@@ -346,3 +346,40 @@ def test_default_mission_is_deterministic_for_a_seed():
     assert all(a.reached.values()) and a.collisions == []
     c = run_mission(scenario, env, plan, seed=4)
     assert not np.array_equal(c.trace.obstacle_positions, a.trace.obstacle_positions)
+
+
+def test_an_auv_parked_at_its_goal_is_kept_clear_of():
+    # b's goal lies on a's straight path and b gets there long before a passes: a must
+    # go round b where it now sits, not where b's last rollout before arriving pointed.
+    text = open_water(
+        auv("a", (10.0, 40.0, 25.0), (110.0, 40.0, 25.0))
+        + auv("b", (60.0, 70.0, 25.0), (60.0, 40.0, 25.0)),
+        mission="max_departure_delay = 0.0",
+    )
+    scenario, env = build(text)
+    plan = straight_plan(scenario)
+    result = run_mission(scenario, env, plan, seed=0)
+    assert result.arrival_times["b"] < 30.0  # parked before a comes by (x = 60 at ~33 s)
+    assert result.collisions == []
+    assert all(result.reached.values())
+    # b holds its goal once arrived; a's executed track keeps d_safe from it throughout.
+    ta, qa = result.executed_times[0], result.executed_paths[0]
+    after = ta >= result.arrival_times["b"]
+    gap = np.linalg.norm(qa[after] - np.array([60.0, 40.0, 25.0]), axis=1)
+    assert gap.min() >= scenario.safety.d_safe
+    assert result.metrics["min_separation"] >= scenario.safety.d_safe
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("algorithm", "seed"), [("gwo", 23), ("gwo", 29), ("woa", 14)])
+def test_missions_that_collided_in_the_reproduction_are_safe(algorithm, seed):
+    # The three missions of `auvfleet reproduce dynamic` (default scene, default budget)
+    # that brought two AUVs within 1.9, 4.2 and 4.4 m of each other: each time one flew
+    # into a neighbour parked at its goal, whose stale rollout was all it was told of.
+    scenario = load_scenario("default").scenario
+    env = build_environment(scenario)
+    plan = plan_fleet(scenario, env, algorithm=algorithm, seed=seed)
+    result = run_mission(scenario, env, plan, seed=seed, algorithm=algorithm)
+    assert result.collisions == []
+    assert result.metrics["min_separation"] >= scenario.safety.d_safe
+    assert all(result.reached.values())

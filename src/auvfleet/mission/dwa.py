@@ -160,6 +160,9 @@ class Neighbour:
     """What a neighbour within d_com shares: its position, velocity and intended rollout.
 
     ``holds`` is True when the neighbour has priority: this vehicle yields to it.
+    ``parked`` is True for a neighbour that has arrived and holds its goal: it is kept
+    clear of like a static obstacle (hard distance, obstacle cost), not negotiated with
+    through the cooperative window of §5.4, which is for two vehicles under way.
     """
 
     name: str
@@ -167,6 +170,7 @@ class Neighbour:
     velocity: np.ndarray  # (3,) over ground
     intent: np.ndarray  # (T_p, 3)
     holds: bool
+    parked: bool = False
 
 
 @dataclass
@@ -379,7 +383,9 @@ def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, th
     band = [
         nb
         for nb in neighbours
-        if nb.holds and np.linalg.norm(nb.position - state.position) < 2.0 * safety.d_safe
+        if nb.holds
+        and not nb.parked
+        and np.linalg.norm(nb.position - state.position) < 2.0 * safety.d_safe
     ]
     if not band:
         return None, band

@@ -266,7 +266,9 @@ def run_mission(
                     prev = intents[j]
                     intent = np.vstack([prev[1:], prev[-1] + ground_v[j] * dt])
                     holds = False
-                neighbours.append(Neighbour(names[j], pos[j], ground_v[j], intent, holds))
+                neighbours.append(
+                    Neighbour(names[j], pos[j], ground_v[j], intent, holds, parked=bool(arrived[j]))
+                )
             route = routes[m]
             if step % _DENSITY_EVERY == 0 or np.isnan(rho[m]):
                 rho[m] = float(env.density(st.position[None])[0]) / scenario.density_max
@@ -335,6 +337,10 @@ def run_mission(
                 arrived[m] = True
                 arrival[names[m]] = t
                 states[m] = VehicleState(st.position, st.heading)  # stops
+                # It holds its goal from now on: that, not its last rollout, is what its
+                # neighbours must keep clear of.
+                intents[m] = np.repeat(st.position[None], cfg.horizon, axis=0)
+                ground_v[m] = 0.0
                 events.append({"t": t, "auv": names[m], "event": "arrived", "detail": ""})
                 continue
             if t < delays[m]:
