@@ -41,13 +41,14 @@ def test_builtin_names_listed(capsys):
         assert out.startswith(name) or f"\n{name}" in out
 
 
-def test_builtin_scenarios_are_default_and_stress(capsys):
-    assert BUILTIN_SCENARIOS == ("default", "stress")
+def test_builtin_scenarios_are_default_stress_and_salish_sea(capsys):
+    assert BUILTIN_SCENARIOS == ("default", "stress", "salish-sea")
     assert main(["scenario", "list"]) == 0
     names = [line.split()[0] for line in capsys.readouterr().out.splitlines() if line]
-    assert names == ["default", "stress"]
-    assert main(["scenario", "validate", "stress"]) == 0
-    assert capsys.readouterr().out.strip() == "ok"
+    assert names == ["default", "stress", "salish-sea"]
+    for name in ("stress", "salish-sea"):
+        assert main(["scenario", "validate", name]) == 0
+        assert capsys.readouterr().out.strip() == "ok"
 
 
 def _segments_cross(p1, p2, q1, q2) -> bool:

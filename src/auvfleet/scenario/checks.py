@@ -97,6 +97,8 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
         if outside:
             return f"{path}: {p.tolist()} is outside the domain in {', '.join(outside)}"
         seabed = float(terrain.height(p))
+        if seabed >= bounds[2, 1]:
+            return f"{path}: on land (the seabed reaches the surface there)"
         if p[2] <= seabed:
             return f"{path}: below the seabed (z = {p[2]:g} m, seabed at {seabed:.2f} m)"
         if check_solids and len(obstacles):
@@ -108,7 +110,8 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
 
     for i, auv in enumerate(scenario.auvs):
         for what in ("start", "goal"):
-            problem = place_problem(getattr(auv, what), f"auvs[{i}].{what}")
+            field = what if getattr(auv, f"{what}_geo") is None else f"{what}_geo"
+            problem = place_problem(getattr(auv, what), f"auvs[{i}].{field}")
             if problem:
                 problems.append(problem)
     starts = np.array([a.start for a in scenario.auvs])

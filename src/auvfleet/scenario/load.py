@@ -20,7 +20,7 @@ from pydantic import ValidationError
 from auvfleet.scenario.model import Scenario
 
 #: Names of the scenarios shipped with the package (``data/<name>.toml``).
-BUILTIN_SCENARIOS = ("default", "stress")
+BUILTIN_SCENARIOS = ("default", "stress", "salish-sea")
 
 
 class ScenarioError(ValueError):
@@ -41,6 +41,24 @@ class LoadedScenario:
     text: str
     terrain_heights: np.ndarray | None = None
     """The height grid of a file-based terrain, shape (ny, nx) [m]."""
+    current_snapshots: dict[str, np.ndarray] | None = None
+    """The current of ``mode = "file"`` on a local grid: the keyword arguments of
+    :class:`~auvfleet.environment.currents.LayeredCurrent` (``x``, ``y``, ``layers_z``,
+    ``t``, ``u``, ``v``)."""
+
+    @property
+    def frame(self):
+        """The :class:`~auvfleet.scenario.geo.GeoFrame` of a geo scenario, else None."""
+        return geo_frame(self.scenario)
+
+
+def geo_frame(scenario: Scenario):
+    """The :class:`~auvfleet.scenario.geo.GeoFrame` of ``scenario``, None without ``[geo]``."""
+    if scenario.geo is None:
+        return None
+    from auvfleet.scenario.geo import GeoFrame
+
+    return GeoFrame(*scenario.geo.origin, z_surface=scenario.domain.z[1])
 
 
 def builtin_scenario_text(name: str) -> str:
@@ -50,6 +68,11 @@ def builtin_scenario_text(name: str) -> str:
             [f"scenario: no built-in scenario {name!r} (built-ins: {', '.join(BUILTIN_SCENARIOS)})"]
         )
     return resources.files("auvfleet.scenario").joinpath(f"data/{name}.toml").read_text("utf-8")
+
+
+def builtin_data_dir() -> Path:
+    """The folder of the built-in scenarios and the data files they name."""
+    return Path(str(resources.files("auvfleet.scenario").joinpath("data")))
 
 
 def load_scenario(spec: str | Path | None = None, *, check: bool = True) -> LoadedScenario:
@@ -79,7 +102,10 @@ def load_scenario(spec: str | Path | None = None, *, check: bool = True) -> Load
         return parse_scenario(text, source=str(path), base_dir=path.parent, check=check)
     if str(spec) in BUILTIN_SCENARIOS:
         return parse_scenario(
-            builtin_scenario_text(str(spec)), source=f"builtin:{spec}", check=check
+            builtin_scenario_text(str(spec)),
+            source=f"builtin:{spec}",
+            base_dir=builtin_data_dir(),
+            check=check,
         )
     raise ScenarioError(
         [
@@ -102,9 +128,14 @@ def parse_scenario(
     except ValidationError as exc:
         raise ScenarioError(_validation_problems(exc)) from None
     heights = None
+    currents = None
     problems: list[str] = []
+    base_dir = base_dir or Path.cwd()
     if scenario.terrain.file is not None:
-        heights, problems = _read_terrain_file(scenario, base_dir or Path.cwd())
+        heights, problems = _read_terrain_file(scenario, base_dir)
+    if scenario.current.mode == "file":
+        currents, more = _read_current_file(scenario, base_dir)
+        problems += more
     if check and not problems:
         # Imported here: the checks resolve terrain and solids, which loading alone needs not.
         from auvfleet.scenario.checks import scenario_problems
@@ -112,7 +143,7 @@ def parse_scenario(
         problems = scenario_problems(scenario, heights)
     if problems:
         raise ScenarioError(problems)
-    return LoadedScenario(scenario, source, text, heights)
+    return LoadedScenario(scenario, source, text, heights, currents)
 
 
 def _toml_syntax_problem(exc: tomllib.TOMLDecodeError, text: str) -> str:
@@ -168,6 +199,11 @@ def _validation_problems(exc: ValidationError) -> list[str]:
             msg = f"must be a finite number (got {_describe(got)})"
         elif kind == "value_error":
             msg = str(err["ctx"]["error"]) if "ctx" in err else err["msg"]
+            if re.match(r"^[\w\[\].]+: ", msg):
+                # A check of a whole section that names each field (path) itself.
+                prefix = field_path(loc) + "." if loc else ""
+                problems += [prefix + line for line in msg.splitlines()]
+                continue
         elif kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
             sign = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(
                 kind, "<="
@@ -187,20 +223,70 @@ def _validation_problems(exc: ValidationError) -> list[str]:
     return problems
 
 
+def _data_path(name: str, base_dir: Path) -> Path:
+    path = Path(name)
+    return path if path.is_absolute() else base_dir / path
+
+
+def _read_current_file(scenario: Scenario, base_dir: Path) -> tuple[dict | None, list]:
+    from auvfleet.scenario.current_file import CurrentFileError, read_current_file
+
+    c = scenario.current
+    path = _data_path(c.file, base_dir)
+    if not path.is_file():
+        return None, [f"current.file: no such file {str(path)!r}"]
+    try:
+        field = read_current_file(
+            path,
+            geo_frame(scenario),
+            scenario.domain.x,
+            scenario.domain.y,
+            u=c.u,
+            v=c.v,
+            start_time=c.start_time,
+        )
+    except CurrentFileError as exc:
+        return None, [f"current.file: {exc}"]
+    return field, []
+
+
 def _read_terrain_file(scenario: Scenario, base_dir: Path) -> tuple[np.ndarray | None, list]:
     from auvfleet.environment.build import terrain_axes
 
     name = scenario.terrain.file
-    path = Path(name) if Path(name).is_absolute() else base_dir / name
+    path = _data_path(name, base_dir)
     if not path.is_file():
         return None, [f"terrain.file: no such file {str(path)!r}"]
+    suffix = path.suffix.lower()
+    if suffix in (".nc", ".nc4", ".netcdf", ".cdf", ".tif", ".tiff"):
+        from auvfleet.scenario.bathymetry import BathymetryError, read_bathymetry
+
+        x, y = terrain_axes(scenario)
+        try:
+            heights = read_bathymetry(
+                path,
+                geo_frame(scenario),
+                x,
+                y,
+                z_min=scenario.domain.z[0],
+                variable=scenario.terrain.variable,
+                positive=scenario.terrain.positive,
+            )
+        except BathymetryError as exc:
+            return None, [f"terrain.file: {exc}"]
+        return heights, []
+    if scenario.terrain.variable is not None or scenario.terrain.positive is not None:
+        return None, ["terrain.file: variable and positive apply to NetCDF and GeoTIFF files only"]
     try:
-        if path.suffix.lower() == ".npy":
+        if suffix == ".npy":
             heights = np.load(path, allow_pickle=False)
-        elif path.suffix.lower() == ".csv":
+        elif suffix == ".csv":
             heights = np.loadtxt(path, delimiter=",", ndmin=2)
         else:
-            return None, [f"terrain.file: unsupported format {path.suffix!r} (use .npy or .csv)"]
+            return None, [
+                f"terrain.file: unsupported format {path.suffix!r} "
+                "(use .npy, .csv, NetCDF .nc or GeoTIFF .tif)"
+            ]
     except (OSError, ValueError) as exc:
         return None, [f"terrain.file: cannot read {str(path)!r}: {exc}"]
     x, y = terrain_axes(scenario)

@@ -88,7 +88,15 @@ class Terrain(_Section):
     procedural: ProceduralTerrain | None = None
     file: Str | None = None
     """A height grid: ``.npy`` or ``.csv`` of shape (ny, nx) matching the domain and
-    resolution, heights z [m] positive up. Relative paths are relative to the scenario."""
+    resolution, heights z [m] positive up; or, for a geo scenario, a bathymetry file —
+    NetCDF (``.nc``: GEBCO's ``elevation(lat, lon)`` or any 2-D variable) or GeoTIFF
+    (``.tif``) — resampled onto the terrain grid, elevation e [m] mapping to
+    z = domain.z[1] + e. Relative paths are relative to the scenario."""
+    variable: Name | None = None
+    """The NetCDF variable holding the elevation or depth; auto-detected when omitted."""
+    positive: Literal["up", "down"] | None = None
+    """Sign convention of the file's values: ``"up"`` elevation, ``"down"`` depth; by
+    default the variable's CF ``positive`` attribute, else up."""
 
     @model_validator(mode="after")
     def _one_source(self) -> Terrain:
@@ -158,6 +166,22 @@ class DynamicObstacles(_Section):
     obstacles: list[DynamicObstacleSpec] = []
 
 
+class Geo(_Section):
+    """Geo-referencing: the WGS84 position of the domain's corner (x = 0, y = 0)."""
+
+    origin: Vec2
+    """[latitude, longitude] [degrees]; longitude in −180–180 or 0–360."""
+
+    @model_validator(mode="after")
+    def _in_range(self) -> Geo:
+        lat, lon = self.origin
+        if not -90.0 < lat < 90.0:
+            raise ValueError(f"origin latitude must be in (-90, 90) degrees (got {lat:g})")
+        if not -180.0 <= lon <= 360.0:
+            raise ValueError(f"origin longitude must be in [-180, 360] degrees (got {lon:g})")
+        return self
+
+
 class CurrentLayer(_Section):
     z: Float
     """Height of the layer [m]."""
@@ -175,9 +199,23 @@ class VortexSpec(_Section):
 
 
 class Current(_Section):
-    """The layered current model of SPEC §1.6."""
+    """The layered current model of the paper's §2.3, or a current read from a file.
 
-    mode: Literal["navier-stokes", "frozen"] = "navier-stokes"
+    ``mode = "file"`` reads ``file`` (NetCDF: the CMEMS ``uo``/``vo``, HYCOM
+    ``water_u``/``water_v`` or surface ``ugos``/``vgos`` layouts; needs ``[geo]``): its
+    depth levels become the layers, its times the snapshots; ``layers``, ``vortices`` and
+    the solver's settings are not used then."""
+
+    mode: Literal["navier-stokes", "frozen", "file"] = "navier-stokes"
+    file: Str | None = None
+    """The current file of ``mode = "file"``; relative to the scenario."""
+    u: Name | None = None
+    """Name of the eastward velocity variable; auto-detected when omitted."""
+    v: Name | None = None
+    """Name of the northward velocity variable; auto-detected when omitted."""
+    start_time: Str | None = None
+    """ISO 8601 time of the file at which the mission's t = 0 falls; the file's first
+    time by default."""
     viscosity: PositiveFloat = 0.5
     """Eddy viscosity ν [m²/s]."""
     duration: PositiveFloat = 400.0
@@ -189,11 +227,19 @@ class Current(_Section):
     margin: NonNegativeFloat = 60.0
     """Margin of the periodic square around the domain [m]."""
     cfl: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
-    layers: Annotated[list[CurrentLayer], Field(min_length=1)]
+    layers: list[CurrentLayer] = []
     vortices: list[VortexSpec] = []
 
     @model_validator(mode="after")
     def _layers_sorted(self) -> Current:
+        if self.mode == "file":
+            if self.file is None:
+                raise ValueError('mode = "file" needs file = "..."')
+            return self
+        if self.file is not None:
+            raise ValueError(f'file is read only with mode = "file" (mode is {self.mode!r})')
+        if not self.layers:
+            raise ValueError(f"mode {self.mode!r} needs at least one [[current.layers]]")
         zs = [layer.z for layer in self.layers]
         if any(b <= a for a, b in itertools.pairwise(zs)):
             raise ValueError("layers must be listed with strictly increasing z")
@@ -213,8 +259,15 @@ class Safety(_Section):
 
 class AUV(_Section):
     name: Name
-    start: Vec3
-    goal: Vec3
+    start: Vec3 | None = None
+    """Start (x, y, z) [m]; or give ``start_geo``."""
+    goal: Vec3 | None = None
+    """Goal (x, y, z) [m]; or give ``goal_geo``."""
+    start_geo: Vec3 | None = None
+    """Start as [latitude, longitude, depth] (degrees, degrees, metres below the surface,
+    positive down) in a geo scenario; resolved into ``start``."""
+    goal_geo: Vec3 | None = None
+    """Goal as [latitude, longitude, depth], like ``start_geo``."""
     speed: PositiveFloat = 1.5
     """Cruise speed V through the water [m/s]."""
     max_speed: PositiveFloat = 2.0
@@ -235,12 +288,19 @@ class AUV(_Section):
     @model_validator(mode="after")
     def _limits(self) -> AUV:
         problems = []
+        for what in ("start", "goal"):
+            local, geo = getattr(self, what), getattr(self, f"{what}_geo")
+            if local is None and geo is None:
+                problems.append(
+                    f"{what}: missing required field (give {what} = [x, y, z] "
+                    f"or {what}_geo = [lat, lon, depth])"
+                )
         if self.speed > self.max_speed:
             problems.append(f"speed {self.speed} exceeds max_speed {self.max_speed}")
         if not self.altitude[0] < self.altitude[1]:
             problems.append("altitude must be [min, max] with min < max")
         if problems:
-            raise ValueError("; ".join(problems))
+            raise ValueError("\n".join(problems))
         return self
 
 
@@ -372,6 +432,7 @@ class Scenario(_Section):
     density_max: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
     """ρ_max of SPEC §1.7."""
     domain: Domain
+    geo: Geo | None = None
     terrain: Terrain
     seamounts: list[Seamount] = []
     cylinders: list[Cylinder] = []
@@ -385,3 +446,53 @@ class Scenario(_Section):
     """Per-algorithm parameters, e.g. ``[algorithms.imopso]``; checked by the optimizer."""
     dwa: DWA = DWA()
     mission: Mission = Mission()
+
+    @model_validator(mode="after")
+    def _resolve_geo(self) -> Scenario:
+        """Geo-referenced points into local metres; geo-only inputs need ``[geo]``."""
+        problems = []
+        geo_inputs = [
+            f"auvs[{i}].{what}_geo"
+            for i, a in enumerate(self.auvs)
+            for what in ("start", "goal")
+            if getattr(a, f"{what}_geo") is not None
+        ]
+        if self.geo is None:
+            problems += [
+                f"{path}: needs a [geo] section with origin = [lat, lon]" for path in geo_inputs
+            ]
+            if self.current.mode == "file":
+                problems.append(
+                    'current.mode: "file" needs a [geo] section with origin = [lat, lon]'
+                )
+            if self.terrain.file is not None and _is_geo_file(self.terrain.file):
+                problems.append(
+                    "terrain.file: a NetCDF or GeoTIFF bathymetry needs a [geo] section "
+                    "with origin = [lat, lon]"
+                )
+        for i, a in enumerate(self.auvs):
+            for what in ("start", "goal"):
+                if getattr(a, what) is not None and getattr(a, f"{what}_geo") is not None:
+                    problems.append(f"auvs[{i}].{what}_geo: give {what} or {what}_geo, not both")
+        if problems:
+            # One "field.path: problem" per line; the loader reports each on its own line.
+            raise ValueError("\n".join(problems))
+        if not geo_inputs:
+            return self
+        # Imported here: pymap3d is needed only by geo scenarios.
+        from auvfleet.scenario.geo import GeoFrame
+
+        frame = GeoFrame(*self.geo.origin, z_surface=self.domain.z[1])
+        auvs = []
+        for a in self.auvs:
+            update = {}
+            for what in ("start", "goal"):
+                g = getattr(a, f"{what}_geo")
+                if g is not None:
+                    update[what] = tuple(float(c) for c in frame.points_local([g])[0])
+            auvs.append(a.model_copy(update=update))
+        return self.model_copy(update={"auvs": auvs})
+
+
+def _is_geo_file(name: str) -> bool:
+    return name.lower().rsplit(".", 1)[-1] in ("nc", "nc4", "netcdf", "cdf", "tif", "tiff")
