@@ -17,8 +17,14 @@ from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObs
 from auvfleet.environment.terrain import SeamountShape, Terrain, grid_axis
 from auvfleet.scenario.model import Scenario
 
-#: Spacing of the occupancy grid behind the density field [m].
+#: Least spacing of the occupancy grid behind the density field [m].
 DENSITY_RESOLUTION = 2.0
+#: Cells of a disc radius across: the density grid's horizontal spacing is at most
+#: r_ρ / this, and no finer than DENSITY_RESOLUTION.
+_DENSITY_CELLS_PER_RADIUS = 5.0
+#: Horizontal levels of the occupancy grid at least (its vertical spacing is at most the
+#: depth range / this).
+_DENSITY_LEVELS = 40
 
 # Child indices of the scenario's SeedSequence, one per random part.
 _TERRAIN_STREAM = 0
@@ -100,9 +106,15 @@ def build_dynamic(scenario: Scenario, terrain: Terrain) -> DynamicObstacles:
     )
 
 
-def build_current(scenario: Scenario):
-    """The current field: the layered Navier–Stokes solve, or the frozen analytic mode."""
+def build_current(scenario: Scenario, snapshots: dict | None = None):
+    """The current field: the layered Navier–Stokes solve, the frozen analytic mode, or
+    (``mode = "file"``) the ``snapshots`` the loader read from the file."""
     c = scenario.current
+    if c.mode == "file":
+        if snapshots is None:
+            raise ValueError("current.file: the current file was not loaded")
+        # The same gridded field, and so the same kernel lookups, as a solved current.
+        return LayeredCurrent(**snapshots)
     layers_z = np.array([layer.z for layer in c.layers])
     backgrounds = np.array([layer.background for layer in c.layers])
     vortices = [
@@ -139,12 +151,30 @@ def build_density(scenario: Scenario, terrain: Terrain, obstacles: StaticObstacl
         return below | (obstacles.clearance(points) < 0.0)
 
     return DensityField.from_occupancy(
-        domain_bounds(scenario), DENSITY_RESOLUTION, is_blocked, scenario.density_radius
+        domain_bounds(scenario), density_resolution(scenario), is_blocked, scenario.density_radius
     )
 
 
+def density_resolution(scenario: Scenario) -> tuple[float, float, float]:
+    """Spacing (dx, dy, dz) [m] of the occupancy grid behind the density field.
+
+    2 m on the paper's scale (r_ρ = 10 m: 5 cells per radius); on a sea area of tens of
+    kilometres, with r_ρ in hundreds of metres, a 2 m grid would have 10¹¹ cells, so the
+    spacing follows the disc (r_ρ / 5) horizontally and the depth range (1/40 of it, at
+    most the horizontal spacing) vertically.
+    """
+    h = max(DENSITY_RESOLUTION, scenario.density_radius / _DENSITY_CELLS_PER_RADIUS)
+    depth = scenario.domain.z[1] - scenario.domain.z[0]
+    v = max(DENSITY_RESOLUTION, min(h, depth / _DENSITY_LEVELS))
+    return h, h, v
+
+
 def build_environment(
-    scenario: Scenario, *, terrain_heights: np.ndarray | None = None, seed: int | None = None
+    scenario: Scenario,
+    *,
+    terrain_heights: np.ndarray | None = None,
+    seed: int | None = None,
+    current_snapshots: dict | None = None,
 ) -> Environment:
     """Resolve ``scenario`` into an :class:`Environment`.
 
@@ -156,6 +186,8 @@ def build_environment(
         The height grid of a file-based terrain (the loader reads it).
     seed : int, optional
         Overrides ``scenario.seed``.
+    current_snapshots : dict, optional
+        The current of ``mode = "file"`` (the loader reads it).
     """
     seed = scenario.seed if seed is None else seed
     terrain = build_terrain(scenario, terrain_heights, seed)
@@ -165,8 +197,19 @@ def build_environment(
         terrain,
         obstacles,
         build_dynamic(scenario, terrain),
-        build_current(scenario),
+        build_current(scenario, current_snapshots),
         build_density(scenario, terrain, obstacles),
         seed=seed,
         name=scenario.name,
+    )
+
+
+def build_loaded(loaded, *, seed: int | None = None) -> Environment:
+    """The environment of a :class:`~auvfleet.scenario.LoadedScenario`, with the data
+    files the loader read (terrain heights, the current of ``mode = "file"``)."""
+    return build_environment(
+        loaded.scenario,
+        terrain_heights=loaded.terrain_heights,
+        current_snapshots=loaded.current_snapshots,
+        seed=seed,
     )

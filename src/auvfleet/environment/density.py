@@ -66,10 +66,13 @@ class DensityField:
         )
 
     @classmethod
-    def from_occupancy(cls, bounds, resolution: float, is_blocked, radius: float):
-        """Build the grid by asking ``is_blocked(points (..., 3)) -> bool`` at cell centres."""
+    def from_occupancy(cls, bounds, resolution, is_blocked, radius: float):
+        """Build the grid by asking ``is_blocked(points (..., 3)) -> bool`` at cell centres.
+
+        ``resolution`` [m] is one spacing for every axis, or (dx, dy, dz)."""
         axes = []
-        for lo, hi in np.asarray(bounds, dtype=np.float64):
+        res = np.broadcast_to(np.asarray(resolution, dtype=np.float64), (3,))
+        for (lo, hi), resolution in zip(np.asarray(bounds, dtype=np.float64), res, strict=True):
             n = max(1, round((hi - lo) / resolution))
             step = (hi - lo) / n
             axes.append(lo + step * (np.arange(n) + 0.5))

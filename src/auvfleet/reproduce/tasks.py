@@ -99,10 +99,14 @@ def canonical_digest(value: Any) -> str:
 
 
 def scenario_digest(loaded: LoadedScenario) -> str:
-    """16 hex digits identifying the scenario's content (validated model and terrain)."""
+    """16 hex digits identifying the scenario's content (validated model, terrain and a
+    file current)."""
     h = hashlib.sha256(loaded.scenario.model_dump_json().encode("utf-8"))
     if loaded.terrain_heights is not None:
         h.update(np.ascontiguousarray(loaded.terrain_heights, dtype=np.float64).tobytes())
+    for key, array in sorted((loaded.current_snapshots or {}).items()):
+        h.update(key.encode("utf-8"))
+        h.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
     return h.hexdigest()[:16]
 
 
@@ -125,9 +129,9 @@ def _scene(loaded: LoadedScenario) -> _WorkerScene:
     global _SCENE
     digest = scenario_digest(loaded)
     if _SCENE is None or _SCENE.digest != digest:
-        from auvfleet.environment.build import build_environment
+        from auvfleet.environment.build import build_loaded
 
-        env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights)
+        env = build_loaded(loaded)
         _SCENE = _WorkerScene(digest, loaded, env)
     return _SCENE
 
