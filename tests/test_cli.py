@@ -125,7 +125,7 @@ def test_run_default_plans_flies_and_leaves_its_files(tmp_path):
     assert mission["min_separation"] >= 5.0
     assert len(mission["energy_matrix"]) == 3
     traj = (out / "trajectories.csv").read_text().splitlines()
-    assert traj[0] == "auv,t,x,y,z,heading,speed" and len(traj) > 100
+    assert traj[0] == "auv,t,x,y,z,heading,speed,heading_deg" and len(traj) > 100
     obs = (out / "obstacles.csv").read_text().splitlines()
     assert obs[0] == "obstacle,t,x,y,z"
     assert len(obs) - 1 == 4 * (mission["steps"] + 1)  # every obstacle at every step

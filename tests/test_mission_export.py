@@ -25,6 +25,7 @@ from auvfleet.io.mission_export import (
     write_trajectories_csv,
 )
 from auvfleet.mission.result import Collision, MissionResult, MissionTrace
+from auvfleet.scenario.geo import GeoFrame, compass_heading_deg
 
 #: Steps of the synthetic mission (T = STEPS + 1 samples), its time step [s].
 STEPS = 6
@@ -247,18 +248,22 @@ def test_trajectories_csv_rows(tmp_path):
     target = tmp_path / "trajectories.csv"
     write_trajectories_csv(target, result)
     rows = _read_csv(target)
-    assert rows[0] == ["auv", "t", "x", "y", "z", "heading", "speed"]
+    assert rows[0] == ["auv", "t", "x", "y", "z", "heading", "speed", "heading_deg"]
     body = rows[1:]
     n_a, n_b = STEPS + 1, B_ARRIVES + 1  # "b": its active steps and its arrival step
     assert len(body) == n_a + n_b
     assert [r[0] for r in body] == ["a"] * n_a + ["b"] * n_b
-    assert all(len(r) == 7 for r in body)
+    assert all(len(r) == 8 for r in body)
     trace = result.trace
     for k, row in enumerate(body[:n_a]):
         assert float(row[1]) == pytest.approx(trace.t[k])
         np.testing.assert_allclose([float(v) for v in row[2:5]], trace.positions[k, 0], atol=1e-4)
         assert float(row[5]) == pytest.approx(trace.headings[k, 0], abs=1e-6)
         assert float(row[6]) == pytest.approx(trace.speeds[k, 0], abs=1e-4)
+        # Compass: from north, clockwise, in [0, 360).
+        compass = (90.0 - np.degrees(trace.headings[k, 0])) % 360.0
+        assert 0.0 <= float(row[7]) < 360.0
+        assert float(row[7]) == pytest.approx(compass, abs=1e-3)
     last_b = body[-1]
     assert float(last_b[1]) == B_ARRIVES * DT  # the arrival row
     np.testing.assert_allclose(
@@ -273,7 +278,31 @@ def test_trajectories_csv_non_finite_is_empty(tmp_path):
     result.trace.headings[2, 0] = np.nan
     write_trajectories_csv(tmp_path / "t.csv", result)
     row = _read_csv(tmp_path / "t.csv")[3]  # header, then "a" at steps 0, 1, 2
-    assert row[0] == "a" and row[5] == ""
+    assert row[0] == "a" and row[5] == "" and row[7] == ""
+
+
+def test_compass_heading_of_the_four_directions():
+    # East (ψ = 0) is 90°, north 0°, west 270°, south 180°; the result is in [0, 360).
+    psi = np.array([0.0, np.pi / 2, np.pi, -np.pi / 2, 2 * np.pi - 1e-15, -1e-12])
+    got = compass_heading_deg(psi)
+    np.testing.assert_allclose(got[:4], [90.0, 0.0, 270.0, 180.0], atol=1e-12)
+    assert np.all((got >= 0.0) & (got < 360.0))
+
+
+def test_trajectories_csv_of_a_geo_scenario_has_lat_lon_depth(tmp_path):
+    result = synthetic_result()
+    frame = GeoFrame(48.3, -123.2, z_surface=50.0)
+    write_trajectories_csv(tmp_path / "t.csv", result, frame)
+    rows = _read_csv(tmp_path / "t.csv")
+    assert rows[0][-4:] == ["heading_deg", "lat", "lon", "depth"]
+    body = [r for r in rows[1:] if r[0] == "a"]
+    local = np.array([[float(v) for v in r[2:5]] for r in body])
+    geo = np.array([[float(v) for v in r[8:11]] for r in body])
+    np.testing.assert_allclose(geo[:, 2], 50.0 - local[:, 2], atol=1e-4)  # depth, down
+    assert np.all(np.abs(geo[:, 0] - 48.3) < 0.01) and np.all(np.abs(geo[:, 1] + 123.2) < 0.01)
+    # Back to local metres through the published degrees: within 1 cm.
+    back = frame.points_local(geo)
+    np.testing.assert_allclose(back, local, atol=0.01)
 
 
 def test_obstacles_csv_rows(tmp_path):

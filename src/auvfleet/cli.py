@@ -83,6 +83,16 @@ def _parser() -> argparse.ArgumentParser:
     _add_scenario_argument(run)
     _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
 
+    export = sub.add_parser(
+        "export",
+        help="write plan.geojson, mission.geojson and vehicles/ (QGroundControl, MOOS-IvP) "
+        "from a plan.json or result.json folder",
+    )
+    export.add_argument("folder", metavar="DIR", help="a folder written by plan or run")
+    export.add_argument(
+        "--out", default=None, metavar="DIR", help="where to write (default: DIR itself)"
+    )
+
     from auvfleet.reproduce.run import CHOICES
 
     rep = sub.add_parser(
@@ -260,6 +270,13 @@ def describe_scenario(loaded: LoadedScenario) -> str:
         f"domain     x {d.x[0]:g}..{d.x[1]:g} m, y {d.y[0]:g}..{d.y[1]:g} m, "
         f"z {d.z[0]:g}..{d.z[1]:g} m (surface at z = {d.z[1]:g} m)",
     ]
+    if s.geo is not None:
+        lat, lon = s.geo.origin
+        ns, ew = ("N" if lat >= 0 else "S"), ("E" if 0 <= lon <= 180 else "W")
+        lon_abs = abs(lon) if lon <= 180 else 360.0 - lon
+        lines.append(
+            f"geo        origin (x = 0, y = 0) at {abs(lat):.6f}° {ns}, {lon_abs:.6f}° {ew} (WGS84)"
+        )
     t = s.terrain
     source = f"file {t.file}" if t.file else "procedural"
     lines.append(f"terrain    {source}, {t.resolution:g} m grid, {len(s.seamounts)} seamounts")
@@ -282,10 +299,18 @@ def describe_scenario(loaded: LoadedScenario) -> str:
     for o in dyn.obstacles:
         lines.append(f"  {o.name:12s} start {_xyz(o.start)}, {len(o.waypoints)} waypoints")
     c = s.current
-    lines.append(
-        f"current    {c.mode}, {len(c.layers)} layers, {len(c.vortices)} vortices, "
-        f"ν {c.viscosity:g} m²/s, {c.duration:g} s every {c.snapshot_dt:g} s"
-    )
+    if c.mode == "file":
+        snaps = loaded.current_snapshots or {}
+        n_t, n_l = len(snaps.get("t", ())), len(snaps.get("layers_z", ()))
+        lines.append(
+            f"current    file {c.file}: {n_l} layers, {n_t} snapshots"
+            + (f" from {c.start_time}" if c.start_time else "")
+        )
+    else:
+        lines.append(
+            f"current    {c.mode}, {len(c.layers)} layers, {len(c.vortices)} vortices, "
+            f"ν {c.viscosity:g} m²/s, {c.duration:g} s every {c.snapshot_dt:g} s"
+        )
     for layer in c.layers:
         lines.append(
             f"  layer z {layer.z:g} m: background ({layer.background[0]:g}, "
@@ -324,12 +349,12 @@ def _export_environment(env, scenario, out: Path) -> tuple[dict, list[Path]]:
 
 
 def _write_environment(args) -> tuple[dict, list[Path], float]:
-    from auvfleet.environment.build import build_environment
+    from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
     start = time.perf_counter()
-    env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights, seed=args.seed)
+    env = build_loaded(loaded, seed=args.seed)
     build_s = time.perf_counter() - start
     summary, written = _export_environment(env, loaded.scenario, out)
     if not args.no_figures:
@@ -393,8 +418,8 @@ def _plan(args, loaded: LoadedScenario, env, out: Path):
     except ValueError as exc:  # a parameter the optimizer rejects
         raise UsageError(str(exc)) from None
     written = [out / "plan.json", out / "paths.csv"]
-    write_plan_json(written[0], result)
-    write_paths_csv(written[1], result)
+    args.plan_doc = write_plan_json(written[0], result, scenario)
+    write_paths_csv(written[1], result, loaded.frame)
     if not args.no_figures:
         from auvfleet.viz.plan_figures import plot_convergence, plot_plan_3d, plot_plan_top
 
@@ -406,12 +431,13 @@ def _plan(args, loaded: LoadedScenario, env, out: Path):
 
 
 def _cmd_plan(args) -> int:
-    from auvfleet.environment.build import build_environment
+    from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
-    env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights)
+    env = build_loaded(loaded)
     result, _, written = _plan(args, loaded, env, out)
+    written += _write_mission_files(out, args.plan_doc)
     _print_plan_summary(result, written)
     if not result.feasible:
         print(f"infeasible plan: {len(result.violations)} violations", file=sys.stderr)
@@ -470,7 +496,7 @@ def _cmd_init_quality(args) -> int:
 
     import numpy as np
 
-    from auvfleet.environment.build import build_environment
+    from auvfleet.environment.build import build_loaded
     from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
     from auvfleet.planning.init_quality import (
         MEASURES,
@@ -483,7 +509,7 @@ def _cmd_init_quality(args) -> int:
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
     out = _out_dir(args.out)
-    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
+    env = build_loaded(loaded)
     problem = problem_from_scenario(scenario, env)
     n = args.particles or scenario.planner.particles
     rows = compare_initialisations(problem, n, range(args.seeds))
@@ -526,7 +552,7 @@ def _cmd_init_quality(args) -> int:
 
 def _cmd_run(args) -> int:
     """Plan, fly, judge and show one mission (the main job)."""
-    from auvfleet.environment.build import build_environment
+    from auvfleet.environment.build import build_loaded
     from auvfleet.io.mission_export import (
         write_obstacles_csv,
         write_result_json,
@@ -539,12 +565,13 @@ def _cmd_run(args) -> int:
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
     out = _out_dir(args.out)
-    env = build_environment(scenario, terrain_heights=loaded.terrain_heights)
+    env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
     plan, algorithm, plan_files = _plan(args, loaded, env, out)
     written += plan_files
     _print_plan_summary(plan, [])
     if not plan.feasible:
+        written += _write_mission_files(out, args.plan_doc)
         for path in written:
             print(f"wrote          {path}")
         print(
@@ -557,10 +584,13 @@ def _cmd_run(args) -> int:
         scenario, env, plan, seed=args.seed, algorithm=algorithm, progress=_mission_progress()
     )
     mission_files = [out / "result.json", out / "trajectories.csv", out / "obstacles.csv"]
-    write_result_json(mission_files[0], plan_document(plan), result)
-    write_trajectories_csv(mission_files[1], result)
+    write_result_json(mission_files[0], plan_document(plan, scenario), result)
+    write_trajectories_csv(mission_files[1], result, loaded.frame)
     write_obstacles_csv(mission_files[2], result)
     written += mission_files
+    tracks = dict(zip(result.names, result.executed_paths, strict=True))
+    mission_doc = {"arrival_times": result.arrival_times, "reached": result.reached}
+    written += _write_mission_files(out, args.plan_doc, tracks, mission_doc)
     if not args.no_figures:
         from auvfleet.viz.mission_figures import (
             plot_mission_3d,
@@ -587,6 +617,35 @@ def _cmd_run(args) -> int:
         for line in _mission_failures(result):
             print(line, file=sys.stderr)
         return EXIT_NOT_SUCCESS
+    return EXIT_OK
+
+
+def _write_mission_files(out: Path, plan_doc: dict, tracks=None, mission=None) -> list[Path]:
+    """The vehicle and GIS files (:mod:`auvfleet.io.mission_files`); says on stderr why
+    the geo ones are skipped for a scenario without ``[geo]``."""
+    from auvfleet.io.mission_files import ExportError, write_mission_files
+
+    try:
+        written, skipped = write_mission_files(out, plan_doc, tracks, mission)
+    except ExportError as exc:
+        raise UsageError(str(exc)) from None
+    if skipped:
+        print(f"note: {skipped}", file=sys.stderr)
+    return written
+
+
+def _cmd_export(args) -> int:
+    """Write the vehicle and GIS files of an existing plan or result folder."""
+    from auvfleet.io.mission_files import ExportError, export_folder
+
+    try:
+        written, skipped = export_folder(args.folder, args.out)
+    except ExportError as exc:
+        raise UsageError(str(exc)) from None
+    if skipped:
+        print(f"note: {skipped}", file=sys.stderr)
+    for path in written:
+        print(f"wrote          {path}")
     return EXIT_OK
 
 
@@ -761,6 +820,7 @@ def main(argv: list[str] | None = None) -> int:
         "init-quality": _cmd_init_quality,
         "run": _cmd_run,
         "reproduce": _cmd_reproduce,
+        "export": _cmd_export,
     }
     try:
         return handlers[args.command](args)

@@ -88,18 +88,27 @@ def write_environment_npz(path: str | Path, env: Environment) -> None:
     Arrays: ``terrain_x`` (nx,), ``terrain_y`` (ny,), ``terrain_z`` (ny, nx) heights with
     the forced obstacle heights; ``current_x``, ``current_y``, ``current_layers_z``,
     ``current_t``, ``current_u``, ``current_v`` with shape (nt, nlayers, ny, nx).
+
+    The axes are float64. ``terrain_z`` is float32 (7 significant digits: 0.01 mm at
+    100 m). ``current_u`` and ``current_v`` are float32 rounded to 0.1 mm/s — far below
+    any current a vehicle can feel, and the rounded values compress: the default
+    scenario's file is 7 MB instead of 25 MB in float64 (12 MB in float32 unrounded).
     """
     snaps = env.current_field.snapshots()
+
+    def current(a: np.ndarray) -> np.ndarray:
+        return np.round(a, 4).astype(np.float32)
+
     arrays = {
         "terrain_x": env.terrain.x,
         "terrain_y": env.terrain.y,
-        "terrain_z": env.elevation(),
+        "terrain_z": env.elevation().astype(np.float32),
         "current_x": snaps["x"],
         "current_y": snaps["y"],
         "current_layers_z": snaps["layers_z"],
         "current_t": snaps["t"],
-        "current_u": snaps["u"],
-        "current_v": snaps["v"],
+        "current_u": current(snaps["u"]),
+        "current_v": current(snaps["v"]),
     }
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **arrays)

@@ -7,14 +7,18 @@ Names are a public interface (other tools read them): add fields freely, rename 
   independent check, the metrics and the event log (see :func:`mission_document`).
   Non-finite floats (the undefined least separation of a single AUV, an AUV that never
   arrived) are written as ``null`` so the file stays strict JSON.
-- ``trajectories.csv`` (:func:`write_trajectories_csv`): ``auv,t,x,y,z,heading,speed``,
+- ``trajectories.csv`` (:func:`write_trajectories_csv`):
+  ``auv,t,x,y,z,heading,speed,heading_deg`` and, for a geo scenario, ``lat,lon,depth``;
   one row per AUV and trace step while the AUV is under way, plus the step at which it
   arrived (see :func:`active_rows`); grouped by AUV in fleet order, in time order.
+  ``heading`` is the mathematical yaw [rad, from east, counter-clockwise], ``heading_deg``
+  the compass heading [deg, from north, clockwise, 0–360).
 - ``obstacles.csv`` (:func:`write_obstacles_csv`): ``obstacle,t,x,y,z``, every dynamic
   obstacle at every trace time; grouped by obstacle, in time order.
 
 Number formats of the CSV files: times with 4 decimals (0.1 ms), positions with 4 decimals
-(0.1 mm), headings [rad] with 6 decimals, speeds [m/s] with 4 decimals; a non-finite value
+(0.1 mm), headings [rad] with 6 decimals, compass headings [deg] with 3, speeds [m/s] with
+4 decimals, latitudes and longitudes [deg] with 8 (1 mm), depths [m] with 4; a non-finite value
 is an empty field. Every file is written atomically (a temporary name beside the target,
 then a rename), so a reader never sees a half-written file.
 """
@@ -29,8 +33,9 @@ from typing import Any
 import numpy as np
 
 from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
-from auvfleet.io.plan_export import _plain
+from auvfleet.io.plan_export import _plain, geo_cells
 from auvfleet.mission.result import MissionResult, MissionTrace
+from auvfleet.scenario.geo import compass_heading_deg
 
 __all__ = [
     "FORMAT_VERSION",
@@ -61,7 +66,9 @@ METRIC_KEYS = (
     "wall_time",
 )
 
-TRAJECTORY_HEADER = ("auv", "t", "x", "y", "z", "heading", "speed")
+TRAJECTORY_HEADER = ("auv", "t", "x", "y", "z", "heading", "speed", "heading_deg")
+#: Columns added for a geo scenario.
+GEO_HEADER = ("lat", "lon", "depth")
 OBSTACLE_HEADER = ("obstacle", "t", "x", "y", "z")
 
 
@@ -137,11 +144,13 @@ def active_rows(active: np.ndarray) -> np.ndarray:
     return rows
 
 
-def write_trajectories_csv(path: str | Path, result: MissionResult) -> None:
-    """Write ``trajectories.csv`` (``auv,t,x,y,z,heading,speed``) atomically.
+def write_trajectories_csv(path: str | Path, result: MissionResult, frame=None) -> None:
+    """Write ``trajectories.csv`` atomically.
 
     One row per AUV per trace step at which :func:`active_rows` is True, grouped by AUV
-    (fleet order) and in time order. See the module docstring for the number formats.
+    (fleet order) and in time order. See the module docstring for the columns and the
+    number formats; ``frame`` (a :class:`~auvfleet.scenario.geo.GeoFrame`) adds ``lat``,
+    ``lon``, ``depth``.
 
     Raises
     ------
@@ -155,6 +164,8 @@ def write_trajectories_csv(path: str | Path, result: MissionResult) -> None:
     heading = np.asarray(trace.headings, dtype=np.float64)
     speed = np.asarray(trace.speeds, dtype=np.float64)
     active = active_rows(trace.active)
+    compass = compass_heading_deg(heading)
+    geo = None if frame is None else frame.points_geodetic(pos).reshape(pos.shape)
     rows = (
         [
             name,
@@ -162,11 +173,14 @@ def write_trajectories_csv(path: str | Path, result: MissionResult) -> None:
             *(_num(c, 4) for c in pos[k, i]),
             _num(heading[k, i], 6),
             _num(speed[k, i], 4),
+            _num(compass[k, i], 3),
+            *(() if geo is None else geo_cells(geo[k, i])),
         ]
         for i, name in enumerate(result.names)
         for k in np.flatnonzero(active[:, i])
     )
-    write_csv_atomic(path, TRAJECTORY_HEADER, rows)
+    header = TRAJECTORY_HEADER + (() if frame is None else GEO_HEADER)
+    write_csv_atomic(path, header, rows)
 
 
 def write_obstacles_csv(path: str | Path, result: MissionResult) -> None:

@@ -38,12 +38,29 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def plan_document(result: PlanResult) -> dict[str, Any]:
-    """The content of ``plan.json``."""
+def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
+    """The content of ``plan.json``.
+
+    With ``scenario`` given, the document also holds what a vehicle export needs without
+    the scenario: ``geo`` (``{"origin": [lat, lon], "z_surface": z}``, or null for a
+    scenario without ``[geo]``) and each path's cruise ``speed`` [m/s].
+    """
     opt = result.optimization
     report = result.validation
+    extra: dict[str, Any] = {}
+    speeds: dict[str, float] = {}
+    if scenario is not None:
+        geo = scenario.geo
+        extra["geo"] = (
+            None
+            if geo is None
+            else {"origin": list(geo.origin), "z_surface": float(scenario.domain.z[1])}
+        )
+        extra["z_surface"] = float(scenario.domain.z[1])
+        speeds = {a.name: float(a.speed) for a in scenario.auvs}
     return _plain(
         {
+            **extra,
             "format_version": FORMAT_VERSION,
             "scenario": result.scenario,
             "algorithm": result.algorithm,
@@ -76,6 +93,7 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
                     "knots": p.knots,
                     "points": p.points,
                     "t": p.t,
+                    **({"speed": speeds[p.auv]} if p.auv in speeds else {}),
                 }
                 for p in result.paths
             ],
@@ -83,18 +101,31 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
     )
 
 
-def write_plan_json(path: str | Path, result: PlanResult) -> dict[str, Any]:
-    """Write ``plan.json`` atomically; returns the document."""
-    doc = plan_document(result)
+def write_plan_json(path: str | Path, result: PlanResult, scenario=None) -> dict[str, Any]:
+    """Write ``plan.json`` atomically; returns the document (see :func:`plan_document`)."""
+    doc = plan_document(result, scenario)
     write_text_atomic(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
     return doc
 
 
-def write_paths_csv(path: str | Path, result: PlanResult) -> None:
-    """Write ``paths.csv`` (``auv,index,t,x,y,z``) atomically."""
+def write_paths_csv(path: str | Path, result: PlanResult, frame=None) -> None:
+    """Write ``paths.csv`` (``auv,index,t,x,y,z``, and ``lat,lon,depth`` [deg, deg, m
+    below the surface] when ``frame``, a :class:`~auvfleet.scenario.geo.GeoFrame`, is
+    given) atomically."""
+    geo = [None if frame is None else frame.points_geodetic(p.points) for p in result.paths]
     rows = (
         [p.auv, i, f"{t:.6f}", f"{x:.6f}", f"{y:.6f}", f"{z:.6f}"]
-        for p in result.paths
+        + ([] if g is None else list(geo_cells(g[i])))
+        for p, g in zip(result.paths, geo, strict=True)
         for i, (t, (x, y, z)) in enumerate(zip(p.t, p.points, strict=True))
     )
-    write_csv_atomic(path, ["auv", "index", "t", "x", "y", "z"], rows)
+    header = ["auv", "index", "t", "x", "y", "z"] + (
+        [] if frame is None else ["lat", "lon", "depth"]
+    )
+    write_csv_atomic(path, header, rows)
+
+
+def geo_cells(lat_lon_depth) -> tuple[str, str, str]:
+    """CSV cells of one (lat, lon, depth): degrees with 8 decimals (1 mm), metres with 4."""
+    lat, lon, depth = (float(c) for c in lat_lon_depth)
+    return f"{lat:.8f}", f"{lon:.8f}", f"{depth:.4f}"
