@@ -30,6 +30,7 @@ from auvfleet.planning.objectives import (
     total_fitness,
 )
 from auvfleet.planning.spline import control_points, spline_basis
+from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
 from auvfleet.scenario.model import Scenario
 
 
@@ -113,9 +114,34 @@ class FleetPathProblem:
         """Critical channels of the scene (SPEC §4.1 item 3), computed once."""
         return problem_channels(self)
 
+    @cached_property
+    def terrain_routes(self) -> TerrainRoutes:
+        """Routes round land and shoals for the AUVs whose straight line is blocked."""
+        return terrain_routes(self.env, self.settings)
+
     def boundary_candidates(self, count: int, rng: np.random.Generator) -> np.ndarray:
-        """(count, n_var) decision vectors routed through the critical channels (§3.1.3)."""
-        return channel_particles(self, count, rng, self.channel_weights, channels=self.channels)
+        """(count, n_var) decision vectors routed through the critical channels (§3.1.3).
+
+        An AUV whose straight line crosses land or water too shallow for it is routed
+        along its terrain route instead (:mod:`~auvfleet.planning.terrain_routes`), each
+        particle's knots jittered by up to a quarter of a grid cell across and 2 m up or
+        down, so that no two coincide.
+        """
+        X = channel_particles(self, count, rng, self.channel_weights, channels=self.channels)
+        routes = self.terrain_routes
+        if count == 0 or not routes.blocked.any():
+            return X
+        D = self.model.n_knots
+        knots = X.reshape(count, self.n_auvs, D, 3).copy()
+        cell = min(float(routes.x[1] - routes.x[0]), float(routes.y[1] - routes.y[0]))
+        z_top = float(self.env.bounds[2, 1])
+        for m in np.flatnonzero(routes.blocked):
+            base = route_knots(routes, self.settings, int(m), D, z_top)
+            if base is None:
+                continue
+            jitter = rng.uniform(-1.0, 1.0, (count, D, 3)) * np.array([0.25 * cell] * 2 + [2.0])
+            knots[:, m] = base[None] + jitter
+        return np.clip(knots.reshape(count, -1), self.lower, self.upper)
 
     # --- decoding ----------------------------------------------------------------------
     def knots(self, X: np.ndarray) -> np.ndarray:
