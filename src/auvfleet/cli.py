@@ -588,7 +588,11 @@ def _cmd_run(args) -> int:
     write_trajectories_csv(mission_files[1], result, loaded.frame)
     write_obstacles_csv(mission_files[2], result)
     written += mission_files
-    tracks = dict(zip(result.names, result.executed_paths, strict=True))
+    from auvfleet.io.mission_files import read_trajectories_csv
+
+    # The tracks as trajectories.csv publishes them, so that `auvfleet export` of this
+    # folder writes the same mission.geojson.
+    tracks = read_trajectories_csv(mission_files[1])
     mission_doc = {"arrival_times": result.arrival_times, "reached": result.reached}
     written += _write_mission_files(out, args.plan_doc, tracks, mission_doc)
     if not args.no_figures:
