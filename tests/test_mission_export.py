@@ -24,6 +24,7 @@ from auvfleet.io.mission_export import (
     write_result_json,
     write_trajectories_csv,
 )
+from auvfleet.io.plan_export import add_geo_positions
 from auvfleet.mission.result import Collision, MissionResult, MissionTrace
 from auvfleet.scenario.geo import GeoFrame, compass_heading_deg
 
@@ -382,3 +383,23 @@ def test_unserialisable_event_writes_nothing(tmp_path):
     with pytest.raises(TypeError):
         write_result_json(tmp_path / "result.json", {}, result)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_obstacles_csv_and_collisions_of_a_geo_scenario_carry_lat_lon_depth(tmp_path):
+    result = synthetic_result()
+    frame = GeoFrame(48.3, -123.2, z_surface=50.0)
+    write_obstacles_csv(tmp_path / "o.csv", result, frame)
+    rows = _read_csv(tmp_path / "o.csv")
+    assert rows[0] == ["obstacle", "t", "x", "y", "z", "lat", "lon", "depth"]
+    local = np.array([[float(v) for v in r[2:5]] for r in rows[1:]])
+    geo = np.array([[float(v) for v in r[5:8]] for r in rows[1:]])
+    np.testing.assert_allclose(frame.points_local(geo), local, atol=0.01)
+    # result.json's collisions: the validator's local position and its lat/lon/depth.
+    records = [{"position": [120.0, -40.0, 12.0]}, {"position": [0.0, 0.0, 50.0]}]
+    add_geo_positions(records, {"origin": [48.3, -123.2], "z_surface": 50.0})
+    assert records[1]["position_geo"] == [48.3, -123.2, 0.0]
+    back = frame.points_local([records[0]["position_geo"]])[0]
+    np.testing.assert_allclose(back, [120.0, -40.0, 12.0], atol=0.01)
+    plain = [{"position": [1.0, 2.0, 3.0]}]
+    add_geo_positions(plain, None)
+    assert "position_geo" not in plain[0]

@@ -586,7 +586,7 @@ def _cmd_run(args) -> int:
     mission_files = [out / "result.json", out / "trajectories.csv", out / "obstacles.csv"]
     write_result_json(mission_files[0], plan_document(plan, scenario), result)
     write_trajectories_csv(mission_files[1], result, loaded.frame)
-    write_obstacles_csv(mission_files[2], result)
+    write_obstacles_csv(mission_files[2], result, loaded.frame)
     written += mission_files
     from auvfleet.io.mission_files import read_trajectories_csv
 

@@ -13,7 +13,8 @@ Names are a public interface (other tools read them): add fields freely, rename 
   arrived (see :func:`active_rows`); grouped by AUV in fleet order, in time order.
   ``heading`` is the mathematical yaw [rad, from east, counter-clockwise], ``heading_deg``
   the compass heading [deg, from north, clockwise, 0–360).
-- ``obstacles.csv`` (:func:`write_obstacles_csv`): ``obstacle,t,x,y,z``, every dynamic
+- ``obstacles.csv`` (:func:`write_obstacles_csv`): ``obstacle,t,x,y,z`` (+ ``lat,lon,depth``
+  for a geo scenario), every dynamic
   obstacle at every trace time; grouped by obstacle, in time order.
 
 Number formats of the CSV files: times with 4 decimals (0.1 ms), positions with 4 decimals
@@ -33,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
-from auvfleet.io.plan_export import _plain, geo_cells
+from auvfleet.io.plan_export import _plain, add_geo_positions, geo_cells
 from auvfleet.mission.result import MissionResult, MissionTrace
 from auvfleet.scenario.geo import compass_heading_deg
 
@@ -87,11 +88,12 @@ def mission_document(plan_doc: dict[str, Any], result: MissionResult) -> dict[st
     dict
         ``{"plan": plan_doc, "mission": {...}}``, strict-JSON types only. ``mission`` has
         ``format_version``, ``success``, ``reached`` (AUV name → bool), ``arrival_times``
-        (name → s or null), ``collisions`` (``{"auv", "with", "kind", "t",
-        "position"}``), the metrics of :data:`METRIC_KEYS` (``energy_matrix`` as nested
-        lists; a metric the simulator did not fill is null), ``energy_per_auv`` (name →
-        energy; kept as given when the metric is not one value per AUV) and ``events``
-        (the event log, ``{"t", "auv", "event", "detail"}`` in time order).
+        (name → s or null), ``collisions`` (``{"auv", "with", "kind", "t", "position"}``,
+        and ``position_geo`` [lat, lon, depth] in a geo scenario), the metrics of
+        :data:`METRIC_KEYS` (``energy_matrix`` as nested lists; a metric the simulator did
+        not fill is null), ``energy_per_auv`` (name → energy; kept as given when the metric
+        is not one value per AUV) and ``events`` (the event log, ``{"t", "auv", "event",
+        "detail"}`` in time order).
     """
     metrics = result.metrics
     mission: dict[str, Any] = {
@@ -101,6 +103,7 @@ def mission_document(plan_doc: dict[str, Any], result: MissionResult) -> dict[st
         "arrival_times": dict(result.arrival_times),
         "collisions": [c.to_dict() for c in result.collisions],
     }
+    add_geo_positions(mission["collisions"], plan_doc.get("geo"))
     for key in METRIC_KEYS:
         mission[key] = metrics.get(key)
     mission["energy_per_auv"] = _per_auv(metrics.get("energy_per_auv"), result.names)
@@ -183,8 +186,9 @@ def write_trajectories_csv(path: str | Path, result: MissionResult, frame=None) 
     write_csv_atomic(path, header, rows)
 
 
-def write_obstacles_csv(path: str | Path, result: MissionResult) -> None:
-    """Write ``obstacles.csv`` (``obstacle,t,x,y,z``) atomically.
+def write_obstacles_csv(path: str | Path, result: MissionResult, frame=None) -> None:
+    """Write ``obstacles.csv`` (``obstacle,t,x,y,z``, and ``lat,lon,depth`` when
+    ``frame``, a :class:`~auvfleet.scenario.geo.GeoFrame`, is given) atomically.
 
     Every dynamic obstacle at every trace time, grouped by obstacle and in time order; a
     mission without dynamic obstacles gives the header alone.
@@ -198,12 +202,18 @@ def write_obstacles_csv(path: str | Path, result: MissionResult) -> None:
     _check_trace(trace, len(result.names), len(result.obstacle_names))
     t = np.asarray(trace.t, dtype=np.float64)
     pos = np.asarray(trace.obstacle_positions, dtype=np.float64)
+    geo = None if frame is None else frame.points_geodetic(pos).reshape(pos.shape)
     rows = (
-        [name, _num(t[k], 4), *(_num(c, 4) for c in pos[k, j])]
+        [
+            name,
+            _num(t[k], 4),
+            *(_num(c, 4) for c in pos[k, j]),
+            *(() if geo is None else geo_cells(geo[k, j])),
+        ]
         for j, name in enumerate(result.obstacle_names)
         for k in range(t.size)
     )
-    write_csv_atomic(path, OBSTACLE_HEADER, rows)
+    write_csv_atomic(path, OBSTACLE_HEADER + (() if frame is None else GEO_HEADER), rows)
 
 
 # --- helpers ------------------------------------------------------------------------------

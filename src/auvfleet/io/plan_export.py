@@ -49,6 +49,7 @@ def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
     report = result.validation
     extra: dict[str, Any] = {}
     speeds: dict[str, float] = {}
+    violations = [v.to_dict() for v in result.violations]
     if scenario is not None:
         geo = scenario.geo
         extra["geo"] = (
@@ -58,6 +59,7 @@ def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
         )
         extra["z_surface"] = float(scenario.domain.z[1])
         speeds = {a.name: float(a.speed) for a in scenario.auvs}
+        add_geo_positions(violations, extra["geo"])
     return _plain(
         {
             **extra,
@@ -67,7 +69,7 @@ def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
             "seed": result.seed,
             "params": result.params,
             "feasible": result.feasible,
-            "violations": [v.to_dict() for v in result.violations],
+            "violations": violations,
             "metrics": result.metrics,
             "per_auv": result.per_auv,
             "history": {
@@ -129,3 +131,16 @@ def geo_cells(lat_lon_depth) -> tuple[str, str, str]:
     """CSV cells of one (lat, lon, depth): degrees with 8 decimals (1 mm), metres with 4."""
     lat, lon, depth = (float(c) for c in lat_lon_depth)
     return f"{lat:.8f}", f"{lon:.8f}", f"{depth:.4f}"
+
+
+def add_geo_positions(records: list[dict[str, Any]], geo: dict[str, Any] | None) -> None:
+    """Give every record with a local ``position`` its ``position_geo`` [lat, lon, depth]
+    (``geo`` as ``plan.json`` holds it; nothing without one)."""
+    if not geo or not records:
+        return
+    from auvfleet.scenario.geo import GeoFrame
+
+    frame = GeoFrame(*geo["origin"], z_surface=geo["z_surface"])
+    points = frame.points_geodetic([r["position"] for r in records])
+    for record, (lat, lon, depth) in zip(records, points, strict=True):
+        record["position_geo"] = [round(float(lat), 8), round(float(lon), 8), float(depth)]
