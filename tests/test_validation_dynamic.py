@@ -57,14 +57,16 @@ def of_kind(report: ValidationReport, kind: str) -> list[Violation]:
 
 
 def test_kinds_keep_their_order_and_add_dynamic_obstacle():
-    assert KINDS[:5] == (
+    assert KINDS[:6] == (
         "below_seabed",
         "inside_solid",
         "outside_domain",
         "current_infeasible",
         "separation",
+        "dynamic_obstacle",
     )
-    assert KINDS[-1] == "dynamic_obstacle"
+    # The vehicle's envelope (issue 12) comes after: names are a public interface.
+    assert KINDS[6:] == ("below_altitude_band", "turn_too_tight", "climb_too_steep")
 
 
 def test_auv_crossing_a_moving_sphere_is_caught_at_the_encounter(small_env):
