@@ -270,7 +270,10 @@ def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text):
 
 def test_run_that_does_not_reach_its_goals_exits_3_with_the_reason(tmp_path, small_scenario_text):
     scen = tmp_path / "short.toml"
-    scen.write_text(small_scenario_text + "\n[mission]\nmax_duration = 5.0\n", encoding="utf-8")
+    # Planned without the flyability limits: the cramped small scene has no flyable plan
+    # at this budget, and this test is about the mission's verdict.
+    extra = "\n[mission]\nmax_duration = 5.0\n\n[planner]\nenforce_flyability = false\n"
+    scen.write_text(small_scenario_text + extra, encoding="utf-8")
     out = tmp_path / "run"
     res = auvfleet(
         "run", str(scen), "--particles", "20", "--iterations", "20", "--no-figures",

@@ -377,6 +377,11 @@ def test_missions_that_collided_in_the_reproduction_are_safe(algorithm, seed):
     # that brought two AUVs within 1.9, 4.2 and 4.4 m of each other: each time one flew
     # into a neighbour parked at its goal, whose stale rollout was all it was told of.
     scenario = load_scenario("default").scenario
+    # The plans the reproduction flew then, before the vehicle's envelope (issue 12): no
+    # flyability limits, and the altitude band's tolerance its whole lower edge.
+    planner = scenario.planner.model_copy(update={"enforce_flyability": False})
+    safety = scenario.safety.model_copy(update={"altitude_tolerance": 3.0})
+    scenario = scenario.model_copy(update={"planner": planner, "safety": safety})
     env = build_environment(scenario)
     plan = plan_fleet(scenario, env, algorithm=algorithm, seed=seed)
     result = run_mission(scenario, env, plan, seed=seed, algorithm=algorithm)

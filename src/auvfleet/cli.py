@@ -474,21 +474,61 @@ def _print_plan_summary(result, written: list[Path]) -> None:
         f"budget         {opt.nfev} evaluations, {opt.nit} iterations "
         f"(stopped at {opt.stop_iteration}), {opt.elapsed_s:.2f} s"
     )
-    print(
-        f"fitness        J {m['total_fitness']:.2f} = length {m['path_length']:.1f} m, "
-        f"energy {m['energy']:.1f}, smoothness {m['smoothness']:.2f} rad, "
-        f"threat {m['threat_penalty']:.3f}"
-    )
+    print(f"fitness        {_fitness_line(m)}")
     print(
         f"margins        clearance {m['min_clearance']:.2f} m, altitude "
         f"{m['min_altitude']:.2f} m, separation {m['min_separation']:.2f} m"
     )
+    for line in _envelope_lines(result):
+        print(line)
     arrivals = ", ".join(
         f"{p.auv} {t:.1f} s" for p, t in zip(result.paths, m["arrival_times"], strict=True)
     )
     print(f"arrivals       {arrivals}")
     for path in written:
         print(f"wrote          {path}")
+
+
+def _fitness_line(m: dict) -> str:
+    """``J … = `` every term of J that is not zero, with its share of J."""
+    parts = m.get("fitness_terms") or {}
+    named = [(k, v) for k, v in parts.items() if v != 0.0]
+    raw = {  # the term itself, where its weight makes its share differ
+        "length": (m["path_length"], " m"),
+        "smoothness": (m["smoothness"], " rad"),
+        "threat": (m["threat_penalty"], ""),
+    }
+
+    def term(name: str, share: float) -> str:
+        value, unit = raw.get(name, (share, ""))
+        extra = f" ({value:.3g}{unit})" if abs(value - share) > 1e-9 * max(1.0, share) else unit
+        return f"{name} {share:.1f}{extra}"
+
+    terms = ", ".join(term(k, v) for k, v in named) or "0"
+    return f"J {m['total_fitness']:.2f} = {terms}"
+
+
+def _envelope_lines(result) -> list[str]:
+    """The soft bands each AUV entered, and what it cannot fly at cruise speed."""
+    lines = []
+    for name, values in result.per_auv.items():
+        for band in values.get("threat_band") or []:
+            lines.append(f"threat band    {name}: {band}")
+        flyable = values.get("flyable") or {}
+        notes = []
+        if flyable and flyable["min_turn_radius"] < flyable["turn_radius_limit"]:
+            notes.append(
+                f"turns at {flyable['min_turn_radius']:.2f} m radius "
+                f"(it can {flyable['turn_radius_limit']:.2f} m at cruise speed)"
+            )
+        if flyable and flyable["max_climb"] > flyable["climb_limit"]:
+            notes.append(
+                f"climbs at |dz/ds| {flyable['max_climb']:.3f} (it can "
+                f"{flyable['climb_limit']:.3f} at cruise speed)"
+            )
+        if notes:
+            lines.append(f"unflyable      {name}: " + "; ".join(notes))
+    return lines
 
 
 def _cmd_init_quality(args) -> int:

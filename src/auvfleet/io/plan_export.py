@@ -82,7 +82,9 @@ def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
             "evaluations": opt.nfev,
             "elapsed_s": opt.elapsed_s,
             "optimizer_message": opt.message,
+            "flyable": report.flyable,
             "validation": {
+                "altitude_tolerance": report.altitude_tolerance,
                 "sample_spacing": report.sample_spacing,
                 "arrival_times": report.arrival_times,
                 "min_clearance": report.min_clearance,

@@ -35,7 +35,7 @@ from auvfleet.mission.segmentation import segmentation_indices
 from auvfleet.mission.smoothing import smooth_fleet
 from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
-from auvfleet.planning.plan import PlanResult
+from auvfleet.planning.plan import PlanResult, scenario_envelopes
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
 
@@ -420,6 +420,7 @@ def run_mission(
         names,
         safety.d_safe,
         obstacles=ObstacleTracks(T, obstacle_positions, dyn.radii, dyn.names) if len(dyn) else None,
+        envelopes=scenario_envelopes(scenario),
     )
     collisions = [
         Collision(

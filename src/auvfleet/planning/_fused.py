@@ -69,6 +69,9 @@ def fleet_path_terms(
     alt_max,  # (M,)
     delta_min,
     margins,  # (3,): altitude, clearance, separation margins of the hard constraints [m]
+    alt_floor,  # (M,): samples lower than this above the seabed are violations [m]
+    turn_min,  # (M,): least horizontal turning radius of the samples [m] (0: unchecked)
+    climb_max,  # (M,): steepest |dz|/ds of a segment (inf: unchecked)
     e_alpha,
     e_beta,
     e_gamma,
@@ -84,10 +87,14 @@ def fleet_path_terms(
     out,  # (P, M, 9): length, energy, smoothness, threat, arrival, violations, depth,
     #                   min clearance, min altitude
     t_node,  # (P, M, S) output: time at each sample
+    d1,  # (P, M, S, 3) dp/du at the samples, or (0, 0, 0, 3): the envelope from the samples
+    d2,  # (P, M, S, 3) d²p/du², likewise
 ):  # pragma: no cover - jit
     n_p, n_m, n_s, _ = paths.shape
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
+    analytic = d1.shape[0] > 0
+    du = 1.0 / max(n_s - 1, 1)
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
         m = pm % n_m
@@ -110,9 +117,9 @@ def fleet_path_terms(
                 break
             alt = pz - _bilinear_at(heights, tgeom[0], tgeom[2], tgeom[1], tgeom[3], px, py)
             min_alt = min(min_alt, alt)
-            if alt < margins[0]:
+            if alt < alt_floor[m]:
                 viol += 1.0
-                depth += margins[0] - alt
+                depth += alt_floor[m] - alt
             threat += _phi(alt, a_lo)
             over = (alt - a_hi) / delta_min
             if over > 0.0:
@@ -140,6 +147,23 @@ def fleet_path_terms(
             if outside > 0.0:
                 viol += 1.0
                 depth += outside
+            if analytic:
+                # The vehicle's envelope on the spline itself: climb |z'|/|p'| and the
+                # horizontal turning radius (x'² + y'²)^1.5 / |x'y'' − y'x''|.
+                ax = d1[p, m, i, 0]
+                ay = d1[p, m, i, 1]
+                az = d1[p, m, i, 2]
+                speed = math.sqrt(ax * ax + ay * ay + az * az)
+                if abs(az) > climb_max[m] * speed:
+                    viol += 1.0
+                    depth += (abs(az) - climb_max[m] * speed) * du
+                h2 = ax * ax + ay * ay
+                cross = abs(ax * d2[p, m, i, 1] - ay * d2[p, m, i, 0])
+                if turn_min[m] > 0.0 and cross > 0.0:
+                    r = h2 * math.sqrt(h2) / cross
+                    if r < turn_min[m]:
+                        viol += 1.0
+                        depth += turn_min[m] - r
         if not finite:
             # A NaN point, or a segment between infinite ones (inf − inf), has no cell to
             # look the terrain or the current up in: the index would be undefined and the
@@ -160,12 +184,37 @@ def fleet_path_terms(
         pex = 0.0
         pey = 0.0
         pez = 0.0
+        r_min = turn_min[m]
+        c_max = climb_max[m]
+        qdx = 0.0
+        qdy = 0.0
         for j in range(n_s - 1):
             dx = paths[p, m, j + 1, 0] - paths[p, m, j, 0]
             dy = paths[p, m, j + 1, 1] - paths[p, m, j, 1]
             dz = paths[p, m, j + 1, 2] - paths[p, m, j, 2]
             seg = math.sqrt(dx * dx + dy * dy + dz * dz)
             length += seg
+            # The vehicle's envelope: climb of the segment, turn through its start sample
+            # (the circumradius of the three samples in the horizontal plane).
+            if not analytic and abs(dz) > c_max * seg:
+                viol += 1.0
+                depth += abs(dz) - c_max * seg
+            if not analytic and j > 0 and r_min > 0.0:
+                cross = abs(qdx * dy - qdy * dx)
+                if cross > 0.0:
+                    sx = qdx + dx
+                    sy = qdy + dy
+                    r = (
+                        math.sqrt(qdx * qdx + qdy * qdy)
+                        * math.sqrt(dx * dx + dy * dy)
+                        * math.sqrt(sx * sx + sy * sy)
+                        / (2.0 * cross)
+                    )
+                    if r < r_min:
+                        viol += 1.0
+                        depth += r_min - r
+            qdx = dx
+            qdy = dy
             inv = 1.0 / max(seg, 1e-12)
             ex = dx * inv
             ey = dy * inv

@@ -23,6 +23,10 @@ import numpy as np
 
 from auvfleet.environment.environment import Environment
 
+#: Share of the turning radius and climb limits kept in reserve by the planner: it
+#: measures them on its S samples, the validator on the spline itself.
+ENVELOPE_MARGIN = 0.05
+
 
 @dataclass(frozen=True)
 class FleetSettings:
@@ -60,6 +64,34 @@ class FleetSettings:
     altitude_margin: float = 0.0
     clearance_margin: float = 0.0
     separation_margin: float = 0.0
+    # The vehicle's envelope as the planner counts it (the validator checks it exactly on
+    # the spline): samples more than ``altitude_tolerance`` below the altitude band's lower
+    # edge (plus the altitude margin), turns through three samples tighter than
+    # ``turn_radius`` and segments steeper than ``climb_limit`` (|dz|/ds) are violations.
+    # Both limits carry the planner's ENVELOPE_MARGIN. inf / None: unchecked.
+    altitude_tolerance: float = np.inf
+    turn_radius: np.ndarray | None = None  # (M,) V / ω_max [m]
+    climb_limit: np.ndarray | None = None  # (M,) w_max / V
+
+    @property
+    def altitude_floor(self) -> np.ndarray:
+        """(M,) least altitude of a planned sample that is not a violation [m]."""
+        band = np.maximum(self.altitude_min - self.altitude_tolerance, 0.0)
+        return band + self.altitude_margin
+
+    @property
+    def turn_floor(self) -> np.ndarray:
+        """(M,) least turning radius the planner accepts [m] (0: unchecked)."""
+        if self.turn_radius is None:
+            return np.zeros(self.n_auvs)
+        return np.asarray(self.turn_radius, np.float64) * (1.0 + ENVELOPE_MARGIN)
+
+    @property
+    def climb_ceiling(self) -> np.ndarray:
+        """(M,) steepest |dz|/ds the planner accepts (inf: unchecked)."""
+        if self.climb_limit is None:
+            return np.full(self.n_auvs, np.inf)
+        return np.asarray(self.climb_limit, np.float64) * (1.0 - ENVELOPE_MARGIN)
 
     @property
     def n_auvs(self) -> int:
@@ -255,11 +287,12 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     above_band = np.clip((altitude - s.altitude_max[None, :, None]) / s.delta_min, 0.0, 1.0) ** 2
     threat = threat_solids + (below_band + above_band).sum(axis=-1)
     outside = np.maximum(lo - paths, 0.0).sum(-1) + np.maximum(paths - hi, 0.0).sum(-1)
-    h_low = altitude < s.altitude_margin
+    floor = s.altitude_floor[None, :, None]
+    h_low = altitude < floor
     near = clearance < s.clearance_margin
     violations = (h_low.sum(-1) + near.sum(-1) + (outside > 0).sum(-1)).astype(np.float64)
     depth = (
-        np.maximum(s.altitude_margin - altitude, 0.0).sum(-1)
+        np.maximum(floor - altitude, 0.0).sum(-1)
         + np.maximum(s.clearance_margin - clearance, 0.0).sum(-1)
         + outside.sum(-1)
     )
@@ -267,6 +300,27 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     # --- segments: length, turning, time in the current --------------------------------
     seg = np.diff(paths, axis=2)  # (P, M, S-1, 3)
     seg_len = np.linalg.norm(seg, axis=-1)
+    # The vehicle's envelope: each segment's climb, each interior sample's turn.
+    rise = np.abs(seg[..., 2])
+    cap = s.climb_ceiling[None, :, None] * seg_len
+    steep = rise > cap
+    a, b = seg[:, :, :-1, :2], seg[:, :, 1:, :2]
+    cross = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        radius = (
+            np.linalg.norm(a, axis=-1)
+            * np.linalg.norm(b, axis=-1)
+            * np.linalg.norm(a + b, axis=-1)
+            / (2.0 * cross)
+        )
+    r_min = s.turn_floor[None, :, None]
+    tight = (cross > 0.0) & (radius < r_min)
+    violations = violations + steep.sum(-1) + tight.sum(-1)
+    depth = (
+        depth
+        + np.where(steep, rise - cap, 0.0).sum(-1)
+        + np.where(tight, r_min - radius, 0.0).sum(-1)
+    )
     tangent = seg / np.maximum(seg_len, 1e-12)[..., None]
     mid = 0.5 * (paths[:, :, 1:] + paths[:, :, :-1])
     n_seg = n_s - 1

@@ -26,7 +26,7 @@ from auvfleet.planning.objectives import (
 from auvfleet.planning.optimizers import OptimizeResult, get_optimizer, optimizer_parameters
 from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
 from auvfleet.scenario.model import Scenario
-from auvfleet.validation import ValidationReport, validate_fleet
+from auvfleet.validation import Envelope, ValidationReport, validate_fleet
 
 
 @dataclass
@@ -137,7 +137,25 @@ def fleet_breakdown(
             "arrival_times": float(terms.arrival_time[0, m]),
             "violations": int(terms.violations[0, m]),
         }
+    # Each term's share of J, as the weighting adds them up (J = the sum of these).
+    factor = s.penalty_factor(1.0)
+    hard = (
+        float((terms.violations[0] + terms.violation_depth[0]).sum())
+        + float(terms.separation_violations[0])
+        + float(terms.separation_shortfall[0])
+    )
+    contributions = {
+        "length": s.w_length * float(terms.length[0].sum()),
+        "energy": s.w_energy * float(terms.energy[0].sum()),
+        "smoothness": s.w_smoothness * float(terms.smoothness[0].sum()),
+        "threat": s.w_threat * float(terms.threat[0].sum()),
+        "separation": s.w_separation * float(terms.separation[0]),
+        "communication": factor * s.mu_soft * float(terms.communication[0]),
+        "timeliness": factor * s.mu_soft * float(terms.timeliness[0].sum()),
+        "violations": factor * s.mu_violation * hard,
+    }
     metrics = {
+        "fitness_terms": contributions,
         "path_length": float(terms.length[0].sum()),
         "energy": float(terms.energy[0].sum()),
         "smoothness": float(terms.smoothness[0].sum()),
@@ -182,6 +200,13 @@ def _pair_terms_by_auv(s: FleetSettings, paths: np.ndarray, t_node: np.ndarray):
     return sep, com, closest, hard
 
 
+def scenario_envelopes(scenario: Scenario) -> list[Envelope]:
+    """Every AUV's flight envelope: altitude band with the scenario's tolerance, turning
+    radius and climb at cruise speed."""
+    tolerance = scenario.safety.altitude_tolerance
+    return [Envelope.of_auv(a, tolerance) for a in scenario.auvs]
+
+
 def plan_fleet(
     scenario: Scenario,
     env: Environment,
@@ -216,7 +241,7 @@ def plan_fleet(
 
     X = result.x[None, :]
     paths = problem.paths(X)
-    terms, t_node = problem.terms_of_paths(paths)
+    terms, t_node = problem.terms(X)
     metrics, per_auv = fleet_breakdown(problem, paths, terms, t_node)
     ctrl = problem.control_points(X)[0]
     report = validate_fleet(
@@ -225,7 +250,23 @@ def plan_fleet(
         problem.settings.speeds,
         problem.names,
         problem.settings.d_safe,
+        envelopes=scenario_envelopes(scenario),
+        unflyable_violations=scenario.planner.enforce_flyability,
     )
+    metrics["flyable"] = all(f["ok"] for f in report.flyable.values())
+    for name, values in report.flyable.items():
+        per_auv[name]["flyable"] = dict(values)
+    delta = scenario.safety.delta_min
+    for auv in scenario.auvs:
+        exact = report.per_auv[auv.name]
+        entered = []
+        if exact["min_clearance"] < delta:
+            entered.append(f"{exact['min_clearance']:.2f} m from a solid (δ_min {delta:g} m)")
+        if exact["min_altitude"] < auv.altitude[0]:
+            entered.append(
+                f"{exact['min_altitude']:.2f} m above the seabed (band from {auv.altitude[0]:g} m)"
+            )
+        per_auv[auv.name]["threat_band"] = entered
     # The dense, exact figures of the validator are the ones reported for safety margins.
     metrics["min_clearance"] = float(report.min_clearance)
     metrics["min_altitude"] = float(report.min_altitude)

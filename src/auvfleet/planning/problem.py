@@ -45,6 +45,10 @@ class PathModel:
     def basis(self) -> np.ndarray:
         return spline_basis(self.n_knots, self.n_samples)
 
+    def derivative_basis(self, order: int) -> np.ndarray:
+        """The basis of the path's ``order``-th derivative in u at the samples."""
+        return spline_basis(self.n_knots, self.n_samples, derivative=order)
+
 
 class FleetPathProblem:
     """Global planning for all AUVs at once (SPEC §2–§3).
@@ -176,15 +180,36 @@ class FleetPathProblem:
         return out
 
     # --- scoring -----------------------------------------------------------------------
-    def terms(self, X: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
-        """Every objective term of the population, and the sample times (P, M, S) [s]."""
-        return self.terms_of_paths(self.paths(X))
+    @property
+    def checks_flyability(self) -> bool:
+        """Whether the turning radius and climb limits are constraints of this problem."""
+        s = self.settings
+        return s.turn_radius is not None or s.climb_limit is not None
 
-    def terms_of_paths(self, paths: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
-        """As :meth:`terms`, for already sampled paths (P, M, S, 3)."""
+    def terms(self, X: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
+        """Every objective term of the population, and the sample times (P, M, S) [s].
+
+        With flyability checked, the turning radius and climb are measured on the
+        spline's derivatives at the samples (as the validator measures them), not on the
+        samples' polygon, which misses a tight turn between two of them."""
+        if not self.checks_flyability:
+            return self.terms_of_paths(self.paths(X))
+        ctrl = np.ascontiguousarray(self.control_points(X))
+        shape = (ctrl.shape[0], self.n_auvs, self.model.n_samples, 3)
+        paths, d1, d2 = np.empty(shape), np.empty(shape), np.empty(shape)
+        _fused.sample_paths_kernel(ctrl, self.model.basis, paths)
+        _fused.sample_paths_kernel(ctrl, self.model.derivative_basis(1), d1)
+        _fused.sample_paths_kernel(ctrl, self.model.derivative_basis(2), d2)
+        return self.terms_of_paths(paths, (d1, d2))
+
+    def terms_of_paths(self, paths: np.ndarray, derivatives=None) -> tuple[FleetTerms, np.ndarray]:
+        """As :meth:`terms`, for already sampled paths (P, M, S, 3); ``derivatives`` are
+        (dp/du, d²p/du²) at the samples, each (P, M, S, 3), when known."""
         s = self.settings
         paths = np.ascontiguousarray(paths, dtype=np.float64)
         n_p, n_m, n_s, _ = paths.shape
+        if derivatives is None:
+            derivatives = (np.zeros((0, 0, 0, 3)), np.zeros((0, 0, 0, 3)))
         out = np.empty((n_p, n_m, 9))
         t_node = np.empty((n_p, n_m, n_s))
         _fused.fleet_path_terms(
@@ -194,6 +219,9 @@ class FleetPathProblem:
             s.altitude_max,
             s.delta_min,
             np.array([s.altitude_margin, s.clearance_margin, s.separation_margin]),
+            s.altitude_floor,
+            s.turn_floor,
+            s.climb_ceiling,
             s.energy_alpha,
             s.energy_beta,
             s.energy_gamma,
@@ -201,6 +229,7 @@ class FleetPathProblem:
             *self._scene,
             out,
             t_node,
+            *derivatives,
         )
         pair = np.empty((n_p, 5))
         if n_m > 1:
@@ -294,7 +323,17 @@ def fleet_settings(scenario: Scenario) -> FleetSettings:
         altitude_margin=p.altitude_margin,
         clearance_margin=p.clearance_margin,
         separation_margin=p.separation_margin,
+        altitude_tolerance=scenario.safety.altitude_tolerance,
+        **(_flyability(auvs) if p.enforce_flyability else {}),
     )
+
+
+def _flyability(auvs) -> dict[str, np.ndarray]:
+    """The turning radius and climb limits at cruise speed, per AUV."""
+    return {
+        "turn_radius": np.array([a.speed / a.max_yaw_rate for a in auvs], dtype=np.float64),
+        "climb_limit": np.array([a.max_vertical_speed / a.speed for a in auvs], dtype=np.float64),
+    }
 
 
 def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProblem:

@@ -255,6 +255,9 @@ class Safety(_Section):
     """Communication range [m]."""
     t_resp: PositiveFloat = 0.5
     """Reserved response time [s]."""
+    altitude_tolerance: NonNegativeFloat = 0.5
+    """How far below its altitude band's lower edge (``auvs[].altitude[0]``) an AUV may
+    come before a plan or a mission is infeasible [m]."""
 
 
 class AUV(_Section):
@@ -358,6 +361,12 @@ class Planner(_Section):
     The three margins are the planner's: its S samples per path and its time grid are
     coarser than the validator's ≤ 0.5 m check, and a constraint met at every sample can
     still be broken between two of them (seabed roughness, a brief close approach)."""
+    enforce_flyability: Bool = True
+    """Keep every path within what its AUV can fly at cruise speed — turning radius
+    ``speed / max_yaw_rate``, climb ``max_vertical_speed / speed`` — as hard constraints of
+    the planner, and count the validator's unflyable stretches (``turn_too_tight``,
+    ``climb_too_steep``) as violations. ``plan.json``'s ``flyable`` reports both measures
+    either way; ``false`` plans as the paper does, without them (see docs/decisions.md)."""
     weights: Weights = Weights()
     energy: EnergyModel = EnergyModel()
     penalty: Penalty = Penalty()
