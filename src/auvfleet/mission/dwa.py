@@ -10,9 +10,10 @@ and returns the best control — or, when nothing is admissible, the defined rec
 Admissibility (hard, never traded against cost), for every rollout step:
 
 - inside the domain, at least ``surface_margin`` below the surface;
-- clearance to the static solids and altitude above the seabed at least
-  ``hard_clearance`` — or, for a vehicle already closer than that, not closer than now
-  (so it can always back out, and cannot creep in);
+- clearance to the static solids at least ``hard_clearance``, and altitude above the
+  seabed at least the vehicle's altitude floor + ``floor_margin`` (and ``hard_clearance``)
+  — or, for a vehicle already closer than that, not closer than now (so it can always
+  back out, and cannot creep in);
 - distance to every predicted moving obstacle's surface, less one standard deviation of
   the prediction, at least the dynamic safety distance d = v·t_resp + δ_min of that
   candidate (SPEC §5.3) — or not less than now;
@@ -89,6 +90,8 @@ class DWAConfig:
     recovery_tie : float
         A recovery prefers braking and climbing unless another candidate keeps this much
         farther inside the hard constraints [m].
+    floor_margin : float
+        Kept above the vehicle's altitude floor (``VehicleLimits.altitude_floor``) [m].
     """
 
     samples: int = 50
@@ -108,6 +111,7 @@ class DWAConfig:
     theta_safe: float = math.radians(30.0)
     collision_threshold: float = 0.5
     recovery_tie: float = 0.5
+    floor_margin: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -335,14 +339,17 @@ class _Slack:
         return np.minimum(np.minimum(self.static, self.dynamic), self.auv)
 
 
-def _slack(env, state: VehicleState, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety):
+def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, limits):
     P = r.positions
     C, T, _ = P.shape
     b = env.bounds
     # Static: solids, seabed, domain box (the surface with a margin), from the rollout.
     clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
     need_c = min(cfg.hard_clearance, clear_now)
-    need_a = min(cfg.hard_clearance, alt_now)
+    # Above the seabed: the vehicle's altitude floor with a margin (its envelope), at
+    # least the hard clearance — or not lower than now, for a vehicle already below.
+    floor = max(cfg.hard_clearance, limits.altitude_floor + cfg.floor_margin)
+    need_a = min(floor, alt_now)
     box_now = min(
         float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
     )
@@ -467,7 +474,7 @@ def dwa_step(
         float(limits.cruise_speed),
     )
     r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
-    slack = _slack(env, state, r, hazards, neighbours, cfg, safety)
+    slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
     admissible = slack.total >= 0.0
     # The reference speed of the energy term: the cruise speed, or less where the local
     # goal is steeper than the vertical speed limit allows at cruise (the global path is
@@ -584,7 +591,7 @@ def _speed_correction(
     target = control.copy()
     target[0] = v_new
     r = _roll(env, t, state, limits, target[None, :], dt, cfg.horizon, cfg, hazards)
-    if _slack(env, state, r, hazards, neighbours, cfg, safety).total[0] >= 0.0:
+    if _slack(env, state, r, hazards, neighbours, cfg, safety, limits).total[0] >= 0.0:
         return r.first[0].copy(), r.positions[0], True
     return control, rollout, False
 
@@ -609,7 +616,7 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
     )])  # fmt: skip
     rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg, hazards)
-    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety)
+    slack = _slack(env, state, rb, hazards, neighbours, cfg, safety, limits)
     total = slack.total
     n_brake = brake.shape[0]
     best_brake = int(np.argmax(total[:n_brake]))

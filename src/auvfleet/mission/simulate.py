@@ -169,7 +169,7 @@ def run_mission(
     replan_seeds = np.random.default_rng(streams[_REPLAN])
     names = tuple(a.name for a in scenario.auvs)
     M = len(names)
-    limits = [VehicleLimits.from_auv(a) for a in scenario.auvs]
+    limits = [VehicleLimits.from_auv(a, scenario.safety.altitude_tolerance) for a in scenario.auvs]
     goals = np.array([a.goal for a in scenario.auvs], dtype=np.float64)
     starts = np.array([a.start for a in scenario.auvs], dtype=np.float64)
     e = scenario.planner.energy

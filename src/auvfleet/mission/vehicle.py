@@ -34,6 +34,9 @@ class VehicleLimits:
         w_z,max [m/s] and a_z [m/s²].
     sensing_range : float
         Range of the obstacle sensor [m].
+    altitude_floor : float
+        Least altitude above the seabed inside the vehicle's envelope: its altitude band's
+        lower edge less the scenario's tolerance [m] (0: the seabed itself).
     """
 
     cruise_speed: float
@@ -44,10 +47,17 @@ class VehicleLimits:
     max_vertical_speed: float
     max_vertical_accel: float
     sensing_range: float
+    altitude_floor: float = 0.0
 
     @classmethod
-    def from_auv(cls, auv: AUV) -> VehicleLimits:
+    def from_auv(cls, auv: AUV, altitude_tolerance: float | None = None) -> VehicleLimits:
+        """The limits of a scenario AUV; with ``altitude_tolerance`` [m] also its
+        altitude floor (``altitude[0]`` less the tolerance)."""
+        floor = (
+            0.0 if altitude_tolerance is None else max(auv.altitude[0] - altitude_tolerance, 0.0)
+        )
         return cls(
+            altitude_floor=float(floor),
             cruise_speed=auv.speed,
             max_speed=auv.max_speed,
             max_accel=auv.max_accel,
