@@ -236,7 +236,9 @@ def test_optimizer_parameters_read_the_signature():
         "c1": 1.49618,
         "c2": 1.49618,
         "vmax_fraction": 0.2,
+        "seeding": "uniform",
     }
+    assert optimizer_parameters("imopso")["seeding"] == "channels"
     assert optimizer_parameters("ga")["eta_c"] == 15.0
     assert optimizer_parameters("boa")["switch_prob"] == 0.8
 
@@ -529,3 +531,51 @@ def test_pso_with_a_sign_error_misses_its_bound(monkeypatch):
     monkeypatch.setattr(pso_module, "pso_velocity", repelled)
     value = median_fun(lambda: get_optimizer("pso", **QUALITY_BUDGET), bf.Sphere(n_var=30))
     assert value > 1000 * SPHERE_BOUND["pso"]
+
+
+def test_equal_start_seeding_gives_every_optimizer_imopsos_initial_swarm(small_scenario_text):
+    # `--param seeding=channels`: from the same generator state every optimizer evaluates
+    # exactly IMOPSO's first swarm (Chebyshev chaos, pre-iteration, boundary injection).
+    from auvfleet.environment.build import build_environment
+    from auvfleet.planning.optimizers import available, get_optimizer
+    from auvfleet.planning.problem import problem_from_scenario
+    from auvfleet.scenario.load import parse_scenario
+
+    scenario = parse_scenario(small_scenario_text).scenario
+    problem = problem_from_scenario(scenario, build_environment(scenario))
+    class Recording:
+        n_var, lower, upper = problem.n_var, problem.lower, problem.upper
+        density_ratio = problem.density_ratio
+
+        def __init__(self):
+            self.seen: list[np.ndarray] = []
+
+        def boundary_candidates(self, count, rng):
+            return problem.boundary_candidates(count, rng)
+
+        def evaluate(self, X, progress=1.0):
+            self.seen.append(np.array(X))
+            return problem.evaluate(X, progress)
+
+    first: dict[str, np.ndarray] = {}
+    for name in available():
+        recording = Recording()
+        optimizer = get_optimizer(name, particles=24, iterations=1, seeding="channels")
+        optimizer.minimize(recording, np.random.default_rng(11))
+        first[name] = recording.seen[0]
+    for name, X in first.items():
+        np.testing.assert_array_equal(X, first["imopso"], err_msg=name)
+    # The published start of the baselines is uniform in the box, and differs.
+    uniform: list[np.ndarray] = []
+
+    class Uniform:
+        n_var, lower, upper = problem.n_var, problem.lower, problem.upper
+
+        def evaluate(self, X, progress=1.0):
+            uniform.append(np.array(X))
+            return problem.evaluate(X, progress)
+
+    get_optimizer("pso", particles=24, iterations=1).minimize(Uniform(), np.random.default_rng(11))
+    assert not np.array_equal(uniform[0], first["imopso"])
+    with pytest.raises(ValueError, match="seeding must be one of uniform, channels"):
+        get_optimizer("ga", seeding="voronoi")

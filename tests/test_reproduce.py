@@ -4,6 +4,7 @@ a kill, corrupt task files, and byte-identical CSV whatever the engine and worke
 from __future__ import annotations
 
 import csv
+import json
 import os
 import shutil
 import signal
@@ -24,6 +25,9 @@ from auvfleet.reproduce.tasks import TaskSpec
 SEEDS = 2
 BUDGET = ["--particles", "12", "--iterations", "6"]
 EXPERIMENTS = ("init", "ablation", "sensitivity", "comparison", "dynamic")
+# The comparison's planning runs per seed: six planners as published, and the five
+# baselines again from IMOPSO's channel-seeded start.
+COMPARISON_TASKS = (6 + 5) * SEEDS
 ALGORITHMS = ["ga", "boa", "gwo", "woa", "pso", "imopso"]
 
 
@@ -124,6 +128,28 @@ def test_tables_sit_beside_the_papers_numbers(reproduced):
     rows = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
     assert float(rows["imopso"]["paper_total_fitness"]) == 387020.33
     assert rows["woa"]["paper_total_fitness"] == "nan"  # not in the paper
+
+
+def test_the_equal_start_table_has_every_baseline_from_imopsos_swarm(reproduced):
+    out, _, _ = reproduced
+    published = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
+    equal = {r["algorithm"]: r for r in _read(out / "comparison_equal_start.csv")}
+    assert list(_read(out / "comparison.csv")[0]) == list(
+        _read(out / "comparison_equal_start.csv")[0]
+    )
+    assert set(equal) == set(published)
+    # IMOPSO's own start is the channel-seeded one: the same runs in both tables.
+    assert equal["imopso"] == published["imopso"]
+    # The baselines' runs differ from their published-start runs (another start).
+    assert any(equal[a]["total_fitness_mean"] != published[a]["total_fitness_mean"] for a in equal)
+    tasks = [json.loads(p.read_text()) for p in (out / "tasks").glob("plan-*.json")]
+    seeded = {
+        t["spec"]["algorithm"]
+        for t in tasks
+        if dict(t["spec"]["params"]).get("seeding") == "channels"
+    }
+    assert seeded == {"ga", "boa", "gwo", "woa", "pso"}
+    assert "same start" in (out / "report.md").read_text("utf-8")
 
 
 def test_comparison_table_summarises_its_runs(reproduced):
@@ -236,7 +262,13 @@ def _comparison(out: Path, scenario_file: Path, *extra: str) -> int:
     )
 
 
-CSVS = ("comparison.csv", "comparison_runs.csv", "comparison_curves.csv", "comparison_vs_pso.csv")
+CSVS = (
+    "comparison.csv",
+    "comparison_equal_start.csv",
+    "comparison_runs.csv",
+    "comparison_curves.csv",
+    "comparison_vs_pso.csv",
+)
 
 
 def test_two_workers_give_byte_identical_csv(reproduced, scenario_file, tmp_path):
@@ -292,17 +324,17 @@ def test_killed_sweep_resumes_without_recomputing(reproduced, scenario_file, tmp
     proc.kill()  # SIGKILL: no handler runs, only atomic writes protect the files
     proc.wait()
     before = _snapshot(tasks)
-    assert 2 <= len(before) < 6 * SEEDS
+    assert 2 <= len(before) < COMPARISON_TASKS
     code, out, _ = _cli(
         capsys,
         "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
         "--workers", "1", "--no-figures", "--out", str(tmp_path),
     )  # fmt: skip
     assert code == 0
-    assert f"{6 * SEEDS - len(before)} tasks computed, {len(before)} reused" in out
+    assert f"{COMPARISON_TASKS - len(before)} tasks computed, {len(before)} reused" in out
     after = _snapshot(tasks)
     assert all(after[name] == before[name] for name in before)  # untouched, not rewritten
-    assert len(after) == 6 * SEEDS
+    assert len(after) == COMPARISON_TASKS
     for name in CSVS:
         assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name
 
@@ -444,7 +476,7 @@ def test_plans_taken_from_stored_missions_equal_planned_ones(
         "reproduce", "comparison", str(scenario_file), "--seeds", str(SEEDS), *BUDGET,
         "--workers", "1", "--no-figures", "--out", str(tmp_path),
     )  # fmt: skip
-    assert code == 0 and f"{6 * SEEDS} tasks computed" in out
-    assert len(list((tmp_path / "tasks").glob("plan-*.json"))) == 6 * SEEDS
+    assert code == 0 and f"{COMPARISON_TASKS} tasks computed" in out
+    assert len(list((tmp_path / "tasks").glob("plan-*.json"))) == COMPARISON_TASKS
     for name in CSVS:
         assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name

@@ -725,10 +725,139 @@ class ComparisonExperiment(Experiment):
     title = "Six global planners (paper Table 3, Figs 15–20)"
 
     def specs(self, setup):
-        return [setup.spec("plan", a, s, setup.budget()) for a in ALGORITHMS for s in setup.seeds]
+        return [
+            setup.spec("plan", a, s, params)
+            for a in ALGORITHMS
+            for params in self._arms(setup, a)
+            for s in setup.seeds
+        ]
+
+    @staticmethod
+    def _arms(setup, algorithm: str) -> list[dict]:
+        """The published start and, for a baseline, IMOPSO's channel-seeded start."""
+        if algorithm == "imopso":  # its own start is the channel-seeded one
+            return [setup.budget()]
+        return [setup.budget(), {**setup.budget(), "seeding": "channels"}]
 
     def summarise(self, setup, results):
         plans = {a: _plans(setup, results, "plan", a, setup.budget()) for a in ALGORITHMS}
+        equal = {a: _plans(setup, results, "plan", a, self._arms(setup, a)[-1]) for a in ALGORITHMS}
+        table, runs = self._table(
+            "comparison",
+            "Final plans: mean ± std over seeds (paper's single run)",
+            plans,
+            setup.seeds,
+        )
+        equal_table, _ = self._table(
+            "comparison_equal_start",
+            "With the same start: every baseline from IMOPSO's channel-seeded initial swarm",
+            equal,
+            setup.seeds,
+        )
+        equal_table.note = (
+            "The same planners, budget and seeds, every baseline started from the population "
+            "IMOPSO's boundary injection makes (`--param seeding=channels`: Chebyshev chaos "
+            "after pre-iteration, bound vertices, channel- and terrain-routed particles) — "
+            "the same initial swarm as IMOPSO's for the same seed. p: paired Wilcoxon "
+            "against IMOPSO, as above. BOA, GWO and WOA are kept as published."
+        )
+        ref = plans["imopso"]
+        rel = self._relative_table(plans)
+        mean_j = {a: mean_std([p["total_fitness"] for p in ps])[0] for a, ps in plans.items()}
+        order = sorted(ALGORITHMS, key=lambda a: mean_j[a])
+        paper_order = sorted(PAPER_TABLE3, key=lambda a: PAPER_TABLE3[a][4])
+        one_sided = paired_wilcoxon(
+            [p["total_fitness"] for p in ref], [p["total_fitness"] for p in plans["pso"]], "less"
+        )
+        dl = percent_change(
+            mean_std([p["path_length"] for p in ref])[0],
+            mean_std([p["path_length"] for p in plans["pso"]])[0],
+        )
+        dj = percent_change(mean_j["imopso"], mean_j["pso"])
+        findings = [
+            "Ranking by mean total fitness (best first): "
+            + ", ".join(NAMES[a] for a in order)
+            + "; the paper's: "
+            + ", ".join(NAMES[a] for a in paper_order)
+            + ".",
+            f"IMOPSO against PSO: mean path length {dl:+.1f} % (paper −15.5 %), mean total "
+            f"fitness {dj:+.1f} % (paper −3.2 %); one-sided paired Wilcoxon p = "
+            f"{p_value(one_sided)} for IMOPSO's total fitness being lower.",
+            "Feasible plans: "
+            + ", ".join(
+                f"{NAMES[a]} {sum(p['feasible'] for p in ps)}/{len(ps)}" for a, ps in plans.items()
+            )
+            + ".",
+            self._equal_start_finding(plans, equal),
+        ]
+        return Section(
+            self.name,
+            self.title,
+            question=(
+                "Given the same scene, objective and evaluation budget, which global planner "
+                "finds the best fleet plans — shortest, least energy, smoothest, furthest "
+                "from threats — and is IMOPSO's advantage larger than the spread over seeds?"
+            ),
+            method=(
+                "GA, BOA, GWO, WOA, PSO and IMOPSO on the same fleet planning problem, "
+                f"{setup.describe()}. As published, IMOPSO starts from its channel-seeded "
+                "swarm (Chebyshev chaos, pre-iteration, boundary injection) and every "
+                "baseline from knots uniform in the whole box, below the seabed included; "
+                "the second table starts every baseline from IMOPSO's own initial swarm "
+                "(`seeding=channels`), so it compares the search itself."
+            ),
+            tables=[table, rel, equal_table],
+            data_tables=[
+                Table(
+                    "comparison_runs",
+                    "Per seed",
+                    [
+                        "algorithm",
+                        "seed",
+                        "feasible",
+                        *PLAN_METRICS,
+                        "stop_iteration",
+                        "violations",
+                    ],
+                    runs,
+                    [],
+                    [],
+                ),
+                _curves_table(
+                    "comparison_curves",
+                    "Convergence bands",
+                    "algorithm",
+                    {a: _curves(ps) for a, ps in plans.items()},
+                ),
+            ],
+            findings=findings,
+            headline=(1, 2),
+            data={"plans": plans},
+        )
+
+    @staticmethod
+    def _equal_start_finding(plans, equal) -> str:
+        """How much of each baseline's gap to IMOPSO its start explains."""
+        mean_j = {a: mean_std([p["total_fitness"] for p in ps])[0] for a, ps in plans.items()}
+        same_j = {a: mean_std([p["total_fitness"] for p in ps])[0] for a, ps in equal.items()}
+        ref = [p["total_fitness"] for p in equal["imopso"]]
+        parts = []
+        for a in ALGORITHMS:
+            if a == "imopso":
+                continue
+            p = paired_wilcoxon([q["total_fitness"] for q in equal[a]], ref)
+            parts.append(
+                f"{NAMES[a]} {percent_change(mean_j[a], mean_j['imopso']):+.1f} % → "
+                f"{percent_change(same_j[a], same_j['imopso']):+.1f} % (p = {p_value(p)})"
+            )
+        return (
+            "Mean total fitness against IMOPSO's, from the published start → from the same "
+            "start: " + "; ".join(parts) + "."
+        )
+
+    def _table(self, name: str, title: str, plans, seeds) -> tuple[Table, list]:
+        """Table 3 of one set of runs (algorithm → plans over the seeds), and its rows per
+        seed."""
         ref = plans["imopso"]
         cols = ["algorithm", "n", "feasible_share"]
         for k in PLAN_METRICS:
@@ -767,11 +896,11 @@ class ComparisonExperiment(Experiment):
                     p["stop_iteration"],
                     p["violations"],
                 ]
-                for s, p in zip(setup.seeds, ps, strict=True)
+                for s, p in zip(seeds, ps, strict=True)
             ]
         table = Table(
-            "comparison",
-            "Final plans: mean ± std over seeds (paper's single run)",
+            name,
+            title,
             cols,
             rows,
             ["algorithm", "feasible"]
@@ -787,73 +916,7 @@ class ComparisonExperiment(Experiment):
                 "the paper has no WOA row."
             ),
         )
-        rel = self._relative_table(plans)
-        mean_j = {a: mean_std([p["total_fitness"] for p in ps])[0] for a, ps in plans.items()}
-        order = sorted(ALGORITHMS, key=lambda a: mean_j[a])
-        paper_order = sorted(PAPER_TABLE3, key=lambda a: PAPER_TABLE3[a][4])
-        one_sided = paired_wilcoxon(
-            [p["total_fitness"] for p in ref], [p["total_fitness"] for p in plans["pso"]], "less"
-        )
-        dl = percent_change(
-            mean_std([p["path_length"] for p in ref])[0],
-            mean_std([p["path_length"] for p in plans["pso"]])[0],
-        )
-        dj = percent_change(mean_j["imopso"], mean_j["pso"])
-        findings = [
-            "Ranking by mean total fitness (best first): "
-            + ", ".join(NAMES[a] for a in order)
-            + "; the paper's: "
-            + ", ".join(NAMES[a] for a in paper_order)
-            + ".",
-            f"IMOPSO against PSO: mean path length {dl:+.1f} % (paper −15.5 %), mean total "
-            f"fitness {dj:+.1f} % (paper −3.2 %); one-sided paired Wilcoxon p = "
-            f"{p_value(one_sided)} for IMOPSO's total fitness being lower.",
-            "Feasible plans: "
-            + ", ".join(
-                f"{NAMES[a]} {sum(p['feasible'] for p in ps)}/{len(ps)}" for a, ps in plans.items()
-            )
-            + ".",
-        ]
-        return Section(
-            self.name,
-            self.title,
-            question=(
-                "Given the same scene, objective and evaluation budget, which global planner "
-                "finds the best fleet plans — shortest, least energy, smoothest, furthest "
-                "from threats — and is IMOPSO's advantage larger than the spread over seeds?"
-            ),
-            method=(
-                "GA, BOA, GWO, WOA, PSO and IMOPSO on the same fleet planning problem, "
-                f"{setup.describe()}."
-            ),
-            tables=[table, rel],
-            data_tables=[
-                Table(
-                    "comparison_runs",
-                    "Per seed",
-                    [
-                        "algorithm",
-                        "seed",
-                        "feasible",
-                        *PLAN_METRICS,
-                        "stop_iteration",
-                        "violations",
-                    ],
-                    runs,
-                    [],
-                    [],
-                ),
-                _curves_table(
-                    "comparison_curves",
-                    "Convergence bands",
-                    "algorithm",
-                    {a: _curves(ps) for a, ps in plans.items()},
-                ),
-            ],
-            findings=findings,
-            headline=(1, 2),
-            data={"plans": plans},
-        )
+        return table, runs
 
     def _relative_table(self, plans) -> Table:
         """Each algorithm's mean relative to PSO's, ours beside the paper's."""

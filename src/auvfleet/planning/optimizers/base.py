@@ -58,6 +58,8 @@ from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
+from .seeding import SEEDINGS, channel_seeded_population
+
 __all__ = [
     "OptimizeResult",
     "Optimizer",
@@ -160,6 +162,9 @@ class Optimizer:
         Population size P: candidates evaluated per iteration (SPEC Table 1: N = 100).
     iterations : int, default 100
         Iterations T after the initial population (SPEC Table 1: T = 100).
+    seeding : {"uniform", "channels"}, default "uniform"
+        The initial population: uniform in the box, or IMOPSO's channel-seeded swarm
+        (:mod:`.seeding`), so that optimizers can be compared from the same start.
 
     Notes
     -----
@@ -189,7 +194,12 @@ class Optimizer:
     #: full budget, keeping budgets equal across algorithms.
     halt_on_convergence: ClassVar[bool] = False
 
-    def __init__(self, *, particles: int = 100, iterations: int = 100) -> None:
+    def __init__(
+        self, *, particles: int = 100, iterations: int = 100, seeding: str = "uniform"
+    ) -> None:
+        if seeding not in SEEDINGS:
+            raise ValueError(f"seeding must be one of {', '.join(SEEDINGS)}, got {seeding!r}")
+        self.seeding = seeding
         if int(particles) != particles or particles < 1:
             raise ValueError(f"particles must be a positive integer, got {particles!r}")
         if int(iterations) != iterations or iterations < 0:
@@ -314,7 +324,11 @@ class Optimizer:
         raise NotImplementedError(f"{type(self).__name__} must implement _step")
 
     def _initial_population(self, problem: Problem, rng: np.random.Generator) -> np.ndarray:
-        """Initial positions (P, n_var): uniform in the box, the baselines' choice."""
+        """Initial positions (P, n_var): uniform in the box (``seeding="uniform"``, the
+        baselines' published choice), or IMOPSO's problem-derived swarm
+        (``seeding="channels"``, :func:`~.seeding.channel_seeded_population`)."""
+        if self.seeding == "channels":
+            return channel_seeded_population(problem, self.particles, self._lower, self._upper, rng)
         return rng.uniform(self._lower, self._upper, (self.particles, problem.n_var))
 
     def _converged(self, iteration: int) -> bool:

@@ -137,8 +137,9 @@ class BOA(Optimizer):
         power_exponent: float = 0.1,
         switch_prob: float = 0.8,
         greedy: bool = False,
+        seeding: str = "uniform",
     ) -> None:
-        super().__init__(particles=particles, iterations=iterations)
+        super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if self.particles < 2:
             raise ValueError("boa needs particles >= 2 for its local search")
         if not sensory_modality > 0:

@@ -236,8 +236,9 @@ class GA(Optimizer):
         mutation_rate: float = 1.0,
         elite: int = 2,
         tournament_size: int = 2,
+        seeding: str = "uniform",
     ) -> None:
-        super().__init__(particles=particles, iterations=iterations)
+        super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if self.particles < 2:
             raise ValueError("ga needs particles >= 2 to pair parents")
         if not 0 <= elite < self.particles:

@@ -80,8 +80,9 @@ class GWO(Optimizer):
         iterations: int = 100,
         a_start: float = 2.0,
         a_end: float = 0.0,
+        seeding: str = "uniform",
     ) -> None:
-        super().__init__(particles=particles, iterations=iterations)
+        super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         self.a_start = float(a_start)
         self.a_end = float(a_end)
 

@@ -30,15 +30,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from auvfleet.planning.chaos import (
-    bound_vertex_particles,
-    chaos_order,
-    chebyshev_population,
-    levy_steps,
-)
+from auvfleet.planning.chaos import levy_steps
 
 from .base import Problem, register
 from .pso import PSO
+from .seeding import boundary_count, channel_seeded_population, density_ratio
 
 __all__ = ["IMOPSO", "convergence_test", "distinct_partners"]
 
@@ -271,10 +267,12 @@ class IMOPSO(PSO):
         conv_delta: float = 1e-4,
         halt: bool = False,
         eta: float = 0.8,
+        seeding: str = "channels",
     ) -> None:
         super().__init__(
             particles=particles,
             iterations=iterations,
+            seeding=seeding,
             w=w,
             c1=c1,
             c2=c2,
@@ -349,12 +347,11 @@ class IMOPSO(PSO):
 
     def density_ratio(self, problem: Problem) -> float:
         """ρ_obs/ρ_max of ``problem``: its attribute ``density_ratio``, clipped; else 0."""
-        return float(np.clip(float(getattr(problem, "density_ratio", 0.0)), 0.0, 1.0))
+        return density_ratio(problem)
 
     def boundary_count(self, problem: Problem) -> int:
         """N_boundary = min(⌊P/2⌋, N_base + round(k·ρ_obs/ρ_max)) (§3.1.3)."""
-        extra = round(self.k_boundary * self.density_ratio(problem))
-        return min(self.particles // 2, self.n_base + extra)
+        return boundary_count(self.particles, self.n_base, self.k_boundary, density_ratio(problem))
 
     def _spread(self, X: np.ndarray) -> float:
         """Mean distance to the centroid of box-normalised positions (the history's)."""
@@ -364,35 +361,23 @@ class IMOPSO(PSO):
     # ------------------------------------------------------------------ §3.1 initialisation
 
     def _initial_population(self, problem: Problem, rng: np.random.Generator) -> np.ndarray:
-        """Chaotic (or uniform) positions with boundary particles injected (§3.1)."""
-        if self.chebyshev:
-            order = chaos_order(self.density_ratio(problem))
-            discard = self.pre_iterations if self.pre_iteration else 0
-            X = chebyshev_population(self.particles, self._lower, self._upper, order, discard, rng)
-        else:
-            X = super()._initial_population(problem, rng)
-        if not self.boundary_injection:
-            return X
-        n_boundary = self.boundary_count(problem)
-        if n_boundary == 0:
-            return X
-        n_vertex = min(self.n_base, n_boundary)
-        n_channel = n_boundary - n_vertex
-        if n_channel > 0 and hasattr(problem, "boundary_candidates"):
-            channel = np.asarray(problem.boundary_candidates(n_channel, rng), dtype=float)
-            if channel.shape != (n_channel, problem.n_var):
-                raise ValueError(
-                    f"problem.boundary_candidates returned shape {channel.shape}; "
-                    f"expected ({n_channel}, {problem.n_var})"
-                )
-            injected = np.concatenate(
-                [bound_vertex_particles(n_vertex, self._lower, self._upper, rng), channel]
-            )
-        else:
-            injected = bound_vertex_particles(n_boundary, self._lower, self._upper, rng)
-        X = X.copy()
-        X[self.particles - n_boundary :] = self._clip(injected)
-        return X
+        """Chaotic (or uniform) positions with boundary particles injected (§3.1): the
+        ``channels`` seeding every optimizer can be given (:mod:`.seeding`)."""
+        if self.seeding == "uniform":
+            return super()._initial_population(problem, rng)
+        return channel_seeded_population(
+            problem,
+            self.particles,
+            self._lower,
+            self._upper,
+            rng,
+            chebyshev=self.chebyshev,
+            pre_iteration=self.pre_iteration,
+            pre_iterations=self.pre_iterations,
+            boundary_injection=self.boundary_injection,
+            n_base=self.n_base,
+            k_boundary=self.k_boundary,
+        )
 
     # ------------------------------------------------------------------ §3.2 coefficients
 

@@ -122,8 +122,9 @@ class PSO(Optimizer):
         c1: float = 1.49618,
         c2: float = 1.49618,
         vmax_fraction: float = 0.2,
+        seeding: str = "uniform",
     ) -> None:
-        super().__init__(particles=particles, iterations=iterations)
+        super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if not vmax_fraction > 0:
             raise ValueError(f"vmax_fraction must be > 0, got {vmax_fraction!r}")
         self.w = float(w)

@@ -107,8 +107,9 @@ class WOA(Optimizer):
         a_start: float = 2.0,
         a_end: float = 0.0,
         spiral_prob: float = 0.5,
+        seeding: str = "uniform",
     ) -> None:
-        super().__init__(particles=particles, iterations=iterations)
+        super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if not 0.0 <= spiral_prob <= 1.0:
             raise ValueError(f"spiral_prob must be in [0, 1], got {spiral_prob!r}")
         self.b = float(b)
