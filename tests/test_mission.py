@@ -388,3 +388,16 @@ def test_missions_that_collided_in_the_reproduction_are_safe(algorithm, seed):
     assert result.collisions == []
     assert result.metrics["min_separation"] >= scenario.safety.d_safe
     assert all(result.reached.values())
+
+
+@pytest.mark.slow
+def test_an_obstacle_seen_for_two_steps_does_not_end_the_mission():
+    # GWO seed 29 on the default scene: an obstacle came back into sight for two steps
+    # and the ARIMA refit of that two-row window raised inside statsmodels (IndexError),
+    # which ended the mission; a fit that cannot be made now leaves the physics prior.
+    scenario = load_scenario("default").scenario
+    env = build_environment(scenario)
+    plan = plan_fleet(scenario, env, algorithm="gwo", seed=29)
+    result = run_mission(scenario, env, plan, seed=29, algorithm="gwo")
+    assert result.collisions == []
+    assert all(result.reached.values())

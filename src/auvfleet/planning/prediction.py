@@ -627,8 +627,10 @@ class ArimaForecaster:
                     and np.isfinite(fr.predicted_state_cov[:, :, -1]).all()
                 )
                 error = "" if ok else "non-finite parameters or state"
-            except np.linalg.LinAlgError as exc:
-                ok, error = False, f"LinAlgError: {exc}"
+            except (np.linalg.LinAlgError, IndexError) as exc:
+                # statsmodels indexes a 0-d array when a window is too short to difference
+                # (an obstacle seen for one or two steps): no model, the prior stands in.
+                ok, error = False, f"{type(exc).__name__}: {exc}"
         self.fit_seconds += time.perf_counter() - t0
         for w in caught:
             if issubclass(w.category, ConvergenceWarning | EstimationWarning) or (
