@@ -909,7 +909,9 @@ class ComparisonExperiment(Experiment):
             shown,
             note=(
                 "Sums over the fleet. Feasible: plans the independent validator accepts "
-                "(clearance from seabed and solids, AUV separation, box). p: two-sided paired "
+                "(clearance from seabed and solids, the altitude band's lower edge, AUV "
+                "separation, box, and — with planner.enforce_flyability, the default — "
+                "turns and climbs the vehicle can fly at cruise speed). p: two-sided paired "
                 "Wilcoxon signed-rank test of the total fitness J against IMOPSO's on the "
                 "same seeds. The paper's numbers come from its own, unpublished scene, so "
                 "compare orderings and relative differences rather than absolute values; "
