@@ -13,7 +13,7 @@
   names and units are the product's.
 
 Run ``python tools/build_salish_sea.py`` to rebuild both files into
-``src/auvfleet/scenario/data/``; ``tests/test_salish_sea.py`` checks that the shipped
+``src/auvfleet/scenario/data/``; ``tests/test_geo_scenario.py`` checks that the shipped
 files are what this script builds.
 """
 

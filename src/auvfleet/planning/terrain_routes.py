@@ -121,10 +121,27 @@ def route_knots(
     xy = np.stack([np.interp(at, arc, route[:, k]) for k in range(2)], axis=1)
     z0, z1 = settings.starts[m, 2], settings.goals[m, 2]
     z = z0 + frac * (z1 - z0)
-    low = routes.floor_at(xy) + settings.altitude_min[m] + settings.altitude_margin + _SLACK
     high = z_top - _SURFACE_MARGIN
-    z = np.clip(z, np.minimum(low, high), high)
-    return np.column_stack([xy, z])
+    low = _lowest_depth_profile(routes, settings, m, route, arc, at)
+    return np.column_stack([xy, np.clip(z, np.minimum(low, high), high)])
+
+
+def _lowest_depth_profile(routes, settings, m: int, route, arc, at) -> NDArray:
+    """The least height at arc positions ``at`` that keeps AUV ``m``'s band above the
+    seabed all along the route and, where the planner keeps to a climb limit c, climbs no
+    steeper than c: the seabed's band, sampled every half cell along the route, lifted by
+    cones of slope c (z_low(s) = max_j floor_j + band − c·|s − s_j|), so that a knot near a
+    steep coast starts rising early instead of jumping up at it."""
+    cell = 0.5 * min(float(routes.x[1] - routes.x[0]), float(routes.y[1] - routes.y[0]))
+    s = np.linspace(0.0, arc[-1], max(int(np.ceil(arc[-1] / cell)) + 1, 2))
+    pts = np.stack([np.interp(s, arc, route[:, k]) for k in range(2)], axis=1)
+    band = routes.floor_at(pts) + settings.altitude_min[m] + settings.altitude_margin + _SLACK
+    if settings.climb_limit is None:
+        return np.interp(at, s, band)
+    climb = float(settings.climb_ceiling[m])
+    # The horizontal slope that climbs at |dz/ds| = c along the 3-D path.
+    slope = climb / np.sqrt(max(1.0 - climb * climb, 1e-12))
+    return np.max(band[None, :] - slope * np.abs(at[:, None] - s[None, :]), axis=1)
 
 
 # --- grid ---------------------------------------------------------------------------------
