@@ -41,7 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"auvfleet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    scen = sub.add_parser("scenario", help="print, list, validate or summarise scenarios")
+    scen = sub.add_parser("scenario", help="print, list, validate, summarise or generate scenarios")
     scen_sub = scen.add_subparsers(dest="scenario_command", required=True, metavar="ACTION")
     scen_sub.add_parser("default", help="print the default scenario (TOML) to stdout")
     scen_sub.add_parser("list", help="name the built-in scenarios")
@@ -49,6 +49,31 @@ def _parser() -> argparse.ArgumentParser:
     val.add_argument("file", metavar="FILE")
     show = scen_sub.add_parser("show", help="print a readable summary of a scenario")
     _add_scenario_argument(show)
+    rnd = scen_sub.add_parser(
+        "random",
+        help="write a random scene that validates: seamounts, islands, canyon or real",
+        description="Write DIR/scenario.toml (and the terrain file it names) for a random "
+        "scene whose AUVs' straight lines are all blocked; the same arguments write the "
+        "same bytes.",
+    )
+    # Values are checked by the command, so that a bad one is a one-line message.
+    rnd.add_argument("--seed", required=True, metavar="N", help="seed of every draw (>= 0)")
+    rnd.add_argument(
+        "--kind",
+        default=None,
+        metavar="KIND",
+        help="seamounts, islands, canyon or real (default: chosen by the seed)",
+    )
+    rnd.add_argument(
+        "--auvs", default=None, metavar="M", help="number of AUVs, 2-10 (default: drawn)"
+    )
+    rnd.add_argument(
+        "--size",
+        default=None,
+        metavar="METRES",
+        help="side of the square domain [m] (default: 300, or 25000 for real)",
+    )
+    rnd.add_argument("--out", required=True, metavar="DIR", help="output directory")
 
     env = sub.add_parser("env", help="build the environment; write its figures and exports")
     _add_scenario_argument(env)
@@ -246,6 +271,46 @@ def _cmd_scenario(args) -> int:
         print("ok")
     elif action == "show":
         print(describe_scenario(load_scenario(args.scenario)))
+    elif action == "random":
+        return _cmd_scenario_random(args)
+    return EXIT_OK
+
+
+def _option_int(option: str, text: str, what: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise UsageError(f"{option}: must be {what} (got {text!r})") from None
+
+
+def _cmd_scenario_random(args) -> int:
+    import math
+
+    from auvfleet.scenario.random_scenes import RandomSceneError, random_scenario, write_scene
+
+    seed = _option_int("--seed", args.seed, "a non-negative integer")
+    auvs = None
+    if args.auvs is not None:
+        auvs = _option_int("--auvs", args.auvs, "an integer from 2 to 10")
+    size = None
+    if args.size is not None:
+        try:
+            size = float(args.size)
+        except ValueError:
+            size = math.nan
+        if not math.isfinite(size):
+            raise UsageError(f"--size: must be a positive number of metres (got {args.size!r})")
+    try:
+        scene = random_scenario(seed, args.kind, auvs, size)
+    except RandomSceneError as exc:
+        raise UsageError(f"--{exc.option}: {exc.problem}") from None
+    written = write_scene(scene, _out_dir(args.out))
+    print(
+        f"scenario       {scene.name}: {scene.kind}, {scene.size:g} m, {scene.auvs} AUVs"
+        f" — {scene.command}"
+    )
+    for path in written:
+        print(f"wrote          {path}")
     return EXIT_OK
 
 
