@@ -543,6 +543,7 @@ def test_equal_start_seeding_gives_every_optimizer_imopsos_initial_swarm(small_s
 
     scenario = parse_scenario(small_scenario_text).scenario
     problem = problem_from_scenario(scenario, build_environment(scenario))
+
     class Recording:
         n_var, lower, upper = problem.n_var, problem.lower, problem.upper
         density_ratio = problem.density_ratio

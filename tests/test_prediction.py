@@ -449,4 +449,3 @@ def test_non_stationary_hannan_rissanen_estimate_falls_back_to_the_mle():
         f = fc.forecast(y, 5)
     assert f.methods == ("arima",) and np.all(np.isfinite(f.mean))
     assert fc.n_failed_fits == 0
-
