@@ -18,7 +18,6 @@ from __future__ import annotations
 import importlib.util
 import math
 import os
-import secrets
 import warnings
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -28,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage, sparse
 
+from auvfleet._atomic import atomic_path
 from auvfleet.scenario.geo import GeoFrame
 
 __all__ = [
@@ -787,9 +787,5 @@ def write_gebco_netcdf(
         "lat": {"_FillValue": None},
         "lon": {"_FillValue": None},
     }
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
+    with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine=engine, encoding=encoding)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)

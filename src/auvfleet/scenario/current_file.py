@@ -29,7 +29,7 @@ import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
 from auvfleet import __version__
-from auvfleet.io.atomic import atomic_path
+from auvfleet._atomic import atomic_path
 from auvfleet.scenario.geo import GeoFrame, metres_per_degree
 
 __all__ = ["CurrentFileError", "read_current_file", "write_cmems_netcdf"]

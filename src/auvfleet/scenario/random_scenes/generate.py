@@ -4,11 +4,11 @@
 from __future__ import annotations
 
 import os
-import secrets
 from pathlib import Path
 
 import numpy as np
 
+from auvfleet._atomic import atomic_path
 from auvfleet.scenario.random_scenes.current import _current_lines
 from auvfleet.scenario.random_scenes.grids import _canyon_world, _islands_world
 from auvfleet.scenario.random_scenes.placement import _place_fleet, _place_movers
@@ -106,12 +106,8 @@ def write_scene(scene: RandomScene, out_dir: str | os.PathLike) -> list[Path]:
     items = [*scene.files.items(), (SCENARIO_FILE, scene.text.encode("utf-8"))]
     for name, data in items:
         path = out / name
-        tmp = out / f".{name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
-        try:
+        with atomic_path(path) as tmp:
             tmp.write_bytes(data)
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
         written.append(path)
     return written
 
