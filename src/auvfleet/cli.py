@@ -535,9 +535,16 @@ def _print_plan_summary(result, written: list[Path]) -> None:
     print(
         f"plan           {result.scenario} with {result.algorithm}, seed {result.seed}: {verdict}"
     )
+    # What happened: the convergence test may fire without ending the run.
+    if opt.message.startswith("converged"):
+        test = f" (stopped: convergence test fired at iteration {opt.stop_iteration})"
+    elif opt.stop_iteration < opt.nit:
+        test = f" (convergence test fired at iteration {opt.stop_iteration}; the run went on)"
+    else:
+        test = ""
     print(
-        f"budget         {opt.nfev} evaluations, {opt.nit} iterations "
-        f"(stopped at {opt.stop_iteration}), {opt.elapsed_s:.2f} s"
+        f"budget         {opt.nfev} evaluations, {opt.nit} iterations{test}, "
+        f"{opt.elapsed_s:.2f} s"
     )
     print(f"fitness        {_fitness_line(m)}")
     print(
