@@ -77,6 +77,7 @@ def _check_kind(kind: str, loaded: LoadedScenario, scene: RandomScene) -> None:
     assert s.planner.penalty.soft == 0.0
 
 
+@pytest.mark.slow  # 200 seeds of a kind: 6–30 s each; the inner loop keeps the rest
 @pytest.mark.parametrize("kind", KINDS)
 def test_every_seed_is_valid_deterministic_and_blocked(kind, tmp_path):
     counts = set()
