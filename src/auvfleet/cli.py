@@ -483,7 +483,7 @@ def _plan(args, loaded: LoadedScenario, env, out: Path):
     except ValueError as exc:  # a parameter the optimizer rejects
         raise UsageError(str(exc)) from None
     written = [out / "plan.json", out / "paths.csv"]
-    args.plan_doc = write_plan_json(written[0], result, scenario)
+    plan_doc = write_plan_json(written[0], result, scenario)
     write_paths_csv(written[1], result, loaded.frame)
     if not args.no_figures:
         from auvfleet.viz.plan_figures import plot_convergence, plot_plan_3d, plot_plan_top
@@ -492,7 +492,7 @@ def _plan(args, loaded: LoadedScenario, env, out: Path):
         plot_plan_3d(env, scenario, result, out / "plan_3d.png")
         plot_convergence(result, out / "convergence.png")
         written += [out / "plan_top.png", out / "plan_3d.png", out / "convergence.png"]
-    return result, algorithm, written
+    return result, algorithm, written, plan_doc
 
 
 def _cmd_plan(args) -> int:
@@ -501,8 +501,8 @@ def _cmd_plan(args) -> int:
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
-    result, _, written = _plan(args, loaded, env, out)
-    written += _write_mission_files(out, args.plan_doc)
+    result, _, written, plan_doc = _plan(args, loaded, env, out)
+    written += _write_mission_files(out, plan_doc)
     _print_plan_summary(result, written)
     if not result.feasible:
         print(f"infeasible plan: {len(result.violations)} violations", file=sys.stderr)
@@ -543,8 +543,7 @@ def _print_plan_summary(result, written: list[Path]) -> None:
     else:
         test = ""
     print(
-        f"budget         {opt.nfev} evaluations, {opt.nit} iterations{test}, "
-        f"{opt.elapsed_s:.2f} s"
+        f"budget         {opt.nfev} evaluations, {opt.nit} iterations{test}, {opt.elapsed_s:.2f} s"
     )
     print(f"fitness        {_fitness_line(m)}")
     print(
@@ -670,7 +669,6 @@ def _cmd_run(args) -> int:
         write_result_json,
         write_trajectories_csv,
     )
-    from auvfleet.io.plan_export import plan_document
     from auvfleet.mission.simulate import run_mission
 
     wall0 = time.perf_counter()
@@ -679,11 +677,11 @@ def _cmd_run(args) -> int:
     out = _out_dir(args.out)
     env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
-    plan, algorithm, plan_files = _plan(args, loaded, env, out)
+    plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out)
     written += plan_files
     _print_plan_summary(plan, [])
     if not plan.feasible:
-        written += _write_mission_files(out, args.plan_doc)
+        written += _write_mission_files(out, plan_doc)
         for path in written:
             print(f"wrote          {path}")
         print(
@@ -696,7 +694,7 @@ def _cmd_run(args) -> int:
         scenario, env, plan, seed=args.seed, algorithm=algorithm, progress=_mission_progress()
     )
     mission_files = [out / "result.json", out / "trajectories.csv", out / "obstacles.csv"]
-    write_result_json(mission_files[0], plan_document(plan, scenario), result)
+    write_result_json(mission_files[0], plan_doc, result)
     write_trajectories_csv(mission_files[1], result, loaded.frame)
     write_obstacles_csv(mission_files[2], result, loaded.frame)
     written += mission_files
@@ -706,7 +704,7 @@ def _cmd_run(args) -> int:
     # folder writes the same mission.geojson.
     tracks = read_trajectories_csv(mission_files[1])
     mission_doc = {"arrival_times": result.arrival_times, "reached": result.reached}
-    written += _write_mission_files(out, args.plan_doc, tracks, mission_doc)
+    written += _write_mission_files(out, plan_doc, tracks, mission_doc)
     if not args.no_figures:
         from auvfleet.viz.mission_figures import (
             plot_mission_3d,
@@ -737,12 +735,20 @@ def _cmd_run(args) -> int:
 
 
 def _write_mission_files(out: Path, plan_doc: dict, tracks=None, mission=None) -> list[Path]:
-    """The vehicle and GIS files (:mod:`auvfleet.io.mission_files`); says on stderr why
-    the geo ones are skipped for a scenario without ``[geo]``."""
-    from auvfleet.io.mission_files import ExportError, write_mission_files
+    """The vehicle and GIS files of a plan (:mod:`auvfleet.io.mission_files`)."""
+    from auvfleet.io.mission_files import write_mission_files
+
+    return _mission_files(write_mission_files, out, plan_doc, tracks, mission)
+
+
+def _mission_files(write, *args) -> list[Path]:
+    """Call a mission-file writer; a document it cannot export is bad input (exit 2), and
+    what it skipped (the geo files of a scenario without ``[geo]``, the vehicle files of
+    an infeasible plan) is said on stderr."""
+    from auvfleet.io.mission_files import ExportError
 
     try:
-        written, skipped = write_mission_files(out, plan_doc, tracks, mission)
+        written, skipped = write(*args)
     except ExportError as exc:
         raise UsageError(str(exc)) from None
     if skipped:
@@ -752,15 +758,9 @@ def _write_mission_files(out: Path, plan_doc: dict, tracks=None, mission=None) -
 
 def _cmd_export(args) -> int:
     """Write the vehicle and GIS files of an existing plan or result folder."""
-    from auvfleet.io.mission_files import ExportError, export_folder
+    from auvfleet.io.mission_files import export_folder
 
-    try:
-        written, skipped = export_folder(args.folder, args.out)
-    except ExportError as exc:
-        raise UsageError(str(exc)) from None
-    if skipped:
-        print(f"note: {skipped}", file=sys.stderr)
-    for path in written:
+    for path in _mission_files(export_folder, args.folder, args.out):
         print(f"wrote          {path}")
     return EXIT_OK
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from auvfleet.io.vehicle_export import plan_geojson, write_geojson, write_vehicle_files
-from auvfleet.scenario.geo import GeoFrame
+from auvfleet.scenario.geo import GeoFrame, document_frame
 
 __all__ = [
     "ExportError",
@@ -52,11 +52,7 @@ class ExportError(ValueError):
 
 def frame_of(plan_doc: dict[str, Any]) -> GeoFrame | None:
     """The geo frame a plan document records, or None (no ``[geo]``)."""
-    geo = plan_doc.get("geo")
-    if not geo:
-        return None
-    lat, lon = geo["origin"]
-    return GeoFrame(float(lat), float(lon), z_surface=float(geo["z_surface"]))
+    return document_frame(plan_doc.get("geo"))
 
 
 def write_mission_files(

@@ -10,12 +10,15 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
-from auvfleet.planning.plan import PlanResult
+from auvfleet.scenario.geo import document_frame
+
+if TYPE_CHECKING:  # the planner is a heavy import for a file writer (vehicle_export uses us)
+    from auvfleet.planning.plan import PlanResult
 
 FORMAT_VERSION = 1
 
@@ -138,11 +141,9 @@ def geo_cells(lat_lon_depth) -> tuple[str, str, str]:
 def add_geo_positions(records: list[dict[str, Any]], geo: dict[str, Any] | None) -> None:
     """Give every record with a local ``position`` its ``position_geo`` [lat, lon, depth]
     (``geo`` as ``plan.json`` holds it; nothing without one)."""
-    if not geo or not records:
+    frame = document_frame(geo)
+    if frame is None or not records:
         return
-    from auvfleet.scenario.geo import GeoFrame
-
-    frame = GeoFrame(*geo["origin"], z_surface=geo["z_surface"])
     points = frame.points_geodetic([r["position"] for r in records])
     for record, (lat, lon, depth) in zip(records, points, strict=True):
         record["position_geo"] = [round(float(lat), 8), round(float(lon), 8), float(depth)]

@@ -111,6 +111,7 @@ from numpy.typing import ArrayLike, NDArray
 from pyproj.enums import TransformDirection
 
 from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.plan_export import _plain
 from auvfleet.scenario.geo import GeoFrame
 
 __all__ = [
@@ -821,22 +822,3 @@ def _file_stem(name: str) -> str:
     if not stem:
         raise ValueError(f"AUV name {name!r} makes no file name")
     return stem
-
-
-def _plain(value: Any) -> Any:
-    """Numpy and non-finite values to strict-JSON types (as plan_export's, which imports
-    the planner: too heavy an import for a file writer)."""
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        value = float(value)
-        return value if math.isfinite(value) else None
-    return value

@@ -53,9 +53,7 @@ class VehicleLimits:
     def from_auv(cls, auv: AUV, altitude_tolerance: float | None = None) -> VehicleLimits:
         """The limits of a scenario AUV; with ``altitude_tolerance`` [m] also its
         altitude floor (``altitude[0]`` less the tolerance)."""
-        floor = (
-            0.0 if altitude_tolerance is None else max(auv.altitude[0] - altitude_tolerance, 0.0)
-        )
+        floor = 0.0 if altitude_tolerance is None else auv.altitude_floor(altitude_tolerance)
         return cls(
             altitude_floor=float(floor),
             cruise_speed=auv.speed,

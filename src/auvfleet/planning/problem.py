@@ -174,9 +174,12 @@ class FleetPathProblem:
         Computed by a compiled kernel; :func:`~auvfleet.planning.spline.sample_paths` is the
         same product in numpy (equal to round-off).
         """
-        ctrl = np.ascontiguousarray(self.control_points(X))
-        out = np.empty((ctrl.shape[0], self.n_auvs, self.model.n_samples, 3))
-        _fused.sample_paths_kernel(ctrl, self.model.basis, out)
+        return self._sampled(np.ascontiguousarray(self.control_points(X)), self.model.basis)
+
+    def _sampled(self, ctrl: np.ndarray, basis: np.ndarray) -> np.ndarray:
+        """``basis`` (S, D + 2) · control points (P, M, D + 2, 3) → (P, M, S, 3)."""
+        out = np.empty((ctrl.shape[0], self.n_auvs, basis.shape[0], 3))
+        _fused.sample_paths_kernel(ctrl, basis, out)
         return out
 
     # --- scoring -----------------------------------------------------------------------
@@ -195,11 +198,9 @@ class FleetPathProblem:
         if not self.checks_flyability:
             return self.terms_of_paths(self.paths(X))
         ctrl = np.ascontiguousarray(self.control_points(X))
-        shape = (ctrl.shape[0], self.n_auvs, self.model.n_samples, 3)
-        paths, d1, d2 = np.empty(shape), np.empty(shape), np.empty(shape)
-        _fused.sample_paths_kernel(ctrl, self.model.basis, paths)
-        _fused.sample_paths_kernel(ctrl, self.model.derivative_basis(1), d1)
-        _fused.sample_paths_kernel(ctrl, self.model.derivative_basis(2), d2)
+        paths = self._sampled(ctrl, self.model.basis)
+        d1 = self._sampled(ctrl, self.model.derivative_basis(1))
+        d2 = self._sampled(ctrl, self.model.derivative_basis(2))
         return self.terms_of_paths(paths, (d1, d2))
 
     def terms_of_paths(self, paths: np.ndarray, derivatives=None) -> tuple[FleetTerms, np.ndarray]:
@@ -331,8 +332,8 @@ def fleet_settings(scenario: Scenario) -> FleetSettings:
 def _flyability(auvs) -> dict[str, np.ndarray]:
     """The turning radius and climb limits at cruise speed, per AUV."""
     return {
-        "turn_radius": np.array([a.speed / a.max_yaw_rate for a in auvs], dtype=np.float64),
-        "climb_limit": np.array([a.max_vertical_speed / a.speed for a in auvs], dtype=np.float64),
+        "turn_radius": np.array([a.turn_radius for a in auvs], dtype=np.float64),
+        "climb_limit": np.array([a.climb_limit for a in auvs], dtype=np.float64),
     }
 
 

@@ -23,7 +23,7 @@ import numpy as np
 import pymap3d
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["GeoFrame", "compass_heading_deg"]
+__all__ = ["GeoFrame", "compass_heading_deg", "document_frame", "scenario_frame"]
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,23 @@ class GeoFrame:
         g = np.asarray(geodetic, dtype=np.float64).reshape(-1, 3)
         x, y = self.to_local(g[:, 0], g[:, 1])
         return np.stack([x, y, self.height(g[:, 2])], axis=1)
+
+
+def scenario_frame(scenario) -> GeoFrame | None:
+    """The frame of a scenario with ``[geo]`` (its origin, the surface ``domain.z[1]``),
+    else None."""
+    if scenario.geo is None:
+        return None
+    return GeoFrame(*scenario.geo.origin, z_surface=scenario.domain.z[1])
+
+
+def document_frame(geo) -> GeoFrame | None:
+    """The frame a ``plan.json`` records as ``geo`` (``{"origin": [lat, lon],
+    "z_surface": z}``, or null)."""
+    if not geo:
+        return None
+    lat, lon = geo["origin"]
+    return GeoFrame(float(lat), float(lon), z_surface=float(geo["z_surface"]))
 
 
 def _wrap180(lon: NDArray) -> NDArray:

@@ -54,11 +54,10 @@ class LoadedScenario:
 
 def geo_frame(scenario: Scenario):
     """The :class:`~auvfleet.scenario.geo.GeoFrame` of ``scenario``, None without ``[geo]``."""
-    if scenario.geo is None:
-        return None
-    from auvfleet.scenario.geo import GeoFrame
+    # Imported here: pymap3d is needed only by geo scenarios.
+    from auvfleet.scenario.geo import scenario_frame
 
-    return GeoFrame(*scenario.geo.origin, z_surface=scenario.domain.z[1])
+    return scenario_frame(scenario)
 
 
 def builtin_scenario_text(name: str) -> str:

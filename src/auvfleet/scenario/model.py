@@ -306,6 +306,24 @@ class AUV(_Section):
             raise ValueError("\n".join(problems))
         return self
 
+    # --- the vehicle's envelope at cruise speed (issue 12): one definition for the
+    # planner, the DWA and the validator.
+
+    @property
+    def turn_radius(self) -> float:
+        """Tightest turn at cruise speed, ``speed / max_yaw_rate`` [m]."""
+        return self.speed / self.max_yaw_rate
+
+    @property
+    def climb_limit(self) -> float:
+        """Steepest climb |dz/ds| at cruise speed, ``max_vertical_speed / speed``."""
+        return self.max_vertical_speed / self.speed
+
+    def altitude_floor(self, tolerance: float) -> float:
+        """Least altitude inside the envelope: the band's lower edge less ``tolerance``,
+        never below the seabed [m]."""
+        return max(self.altitude[0] - tolerance, 0.0)
+
 
 class Weights(_Section):
     """Weights of the total fitness J (SPEC §3); the paper's weighting by default."""
@@ -489,9 +507,9 @@ class Scenario(_Section):
         if not geo_inputs:
             return self
         # Imported here: pymap3d is needed only by geo scenarios.
-        from auvfleet.scenario.geo import GeoFrame
+        from auvfleet.scenario.geo import scenario_frame
 
-        frame = GeoFrame(*self.geo.origin, z_surface=self.domain.z[1])
+        frame = scenario_frame(self)
         auvs = []
         for a in self.auvs:
             update = {}

@@ -49,8 +49,8 @@ class Envelope:
         return cls(
             altitude_min=float(auv.altitude[0]),
             altitude_tolerance=float(altitude_tolerance),
-            turn_radius=float(auv.speed) / float(auv.max_yaw_rate),
-            climb=float(auv.max_vertical_speed) / float(auv.speed),
+            turn_radius=float(auv.turn_radius),
+            climb=float(auv.climb_limit),
         )
 
 
