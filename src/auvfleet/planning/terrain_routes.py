@@ -155,13 +155,13 @@ def _coarsen_max(heights, x, y, factor: int):
     py, px = (-ny) % factor, (-nx) % factor
     padded = np.pad(heights, ((0, py), (0, px)), mode="edge")
     blocks = padded.reshape(padded.shape[0] // factor, factor, padded.shape[1] // factor, factor)
-    xs = np.pad(np.asarray(x, np.float64), (0, px), mode="edge").reshape(-1, factor).mean(axis=1)
-    ys = np.pad(np.asarray(y, np.float64), (0, py), mode="edge").reshape(-1, factor).mean(axis=1)
-    # Uniform centres (the padded edge blocks are narrower): evenly spaced from the first.
+    # Uniform centres (the padded edge blocks are narrower): evenly spaced from the first
+    # block's centre, the mean of its nodes.
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
     step_x = (x[1] - x[0]) * factor if len(x) > 1 else 1.0
     step_y = (y[1] - y[0]) * factor if len(y) > 1 else 1.0
-    xs = xs[0] + step_x * np.arange(xs.size)
-    ys = ys[0] + step_y * np.arange(ys.size)
+    xs = x[:factor].mean() + step_x * np.arange(blocks.shape[2])
+    ys = y[:factor].mean() + step_y * np.arange(blocks.shape[0])
     return blocks.max(axis=(1, 3)), xs, ys
 
 
