@@ -5,7 +5,7 @@ layered current and a fleet of 2–10 AUVs — from a seed, and returns its TOML
 terrain file it names; :func:`write_random_scenario` writes them into a folder
 (``auvfleet scenario random``). The scene is one of four kinds:
 
-- ``seamounts``: the procedural terrain of SPEC §1.1 with a field of Gaussian seamounts,
+- ``seamounts``: the procedural terrain of the paper's §2.1 with a field of Gaussian seamounts,
   sonar cylinders and reef cuboids;
 - ``islands``: an island maze, a height grid (``terrain.npy``) whose islands rise to the sea
   surface, with channels between them;

@@ -1,4 +1,4 @@
-"""Kind ``seamounts``: the procedural terrain of SPEC §1.1 with a field of Gaussian
+"""Kind ``seamounts``: the procedural terrain of the paper's §2.1 with a field of Gaussian
 seamounts, sonar cylinders and reef cuboids."""
 
 from __future__ import annotations
