@@ -629,9 +629,9 @@ def _below_band(track: _Track, envelope: Envelope) -> _Flags:
             f"{envelope.altitude_tolerance:g} m"
         )
 
-    mask = track.altitude < floor if math.isfinite(envelope.altitude_tolerance) else None
-    if mask is None:
-        mask = np.zeros(track.altitude.shape, dtype=bool)
+    # An infinite tolerance checks no band (below the seabed is below_seabed's).
+    checked = math.isfinite(envelope.altitude_tolerance)
+    mask = (track.altitude < floor) & checked
     return _Flags("below_altitude_band", mask, track.altitude, None, describe)
 
 
