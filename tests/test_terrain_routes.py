@@ -101,3 +101,91 @@ def test_a_closed_channel_sends_the_route_round_the_islands(tmp_path):
     route = routes.routes[0]
     assert route is not None
     assert np.max(np.abs(route[:, 0] - 200.0)) > 150.0
+
+
+def test_terrain_channels_are_found_between_the_two_islands(tmp_path):
+    scenario, env = two_islands(tmp_path)
+    routes = terrain_routes(env, problem_from_scenario(scenario, env).settings)
+    channels = routes.channels[0]
+    iy, ix = (np.abs(routes.y - 150.0)).argmin(), (np.abs(routes.x - 110.0)).argmin()
+    west = int(channels.labels[iy, ix])
+    east = int(channels.labels[iy, (np.abs(routes.x - 290.0)).argmin()])
+    assert west > 0 and east > 0 and west != east  # two islands, two obstacles
+    gap = channels.between(west, east)
+    assert gap.any()
+    mid = channels.segments[gap].mean(axis=1)
+    # The ridges between them run down the channel's middle, the whole of its length ...
+    assert np.all(np.abs(mid[:, 0] - 200.0) < 10.0)
+    inside = np.abs(mid[:, 1] - 150.0) <= 60.0
+    assert np.ptp(mid[inside, 1]) > 100.0
+    # ... and measure its width there, 60 m less a cell (cell centres stand for edges),
+    # wider past its mouths.
+    assert np.allclose(channels.widths[gap][inside], 55.0, atol=2.5)
+    assert np.all(channels.widths[gap][~inside] > 55.0)
+
+
+def shoal_bar(tmp_path):
+    """400 m × 300 m of 30 m deep water crossed at y = 150 by a bar of shoals 8 m under
+    the surface from x = 0 to 300; deep water round its eastern end. One AUV 15 m above
+    the seabed either side of the bar, 40 m from it: climbing at its limit (0.2) it cannot
+    rise the 20 m over the bar straight ahead in time."""
+    x = np.arange(0.0, 400.0 + 1e-9, 5.0)
+    y = np.arange(0.0, 300.0 + 1e-9, 5.0)
+    gx, gy = np.meshgrid(x, y)
+    heights = np.full(gx.shape, SURFACE - 30.0)
+    heights[(np.abs(gy - 150.0) <= 10.0) & (gx <= 300.0)] = SURFACE - 8.0
+    np.save(tmp_path / "bar.npy", heights)
+    text = f"""
+name = "shoal-bar"
+[domain]
+x = [0.0, 400.0]
+y = [0.0, 300.0]
+z = [0.0, {SURFACE}]
+[terrain]
+resolution = 5.0
+file = "bar.npy"
+[current]
+mode = "frozen"
+duration = 100.0
+snapshot_dt = 10.0
+grid = 32
+margin = 10.0
+[[current.layers]]
+z = 20.0
+background = [0.0, 0.0]
+[[auvs]]
+name = "deep"
+start = [150.0, 100.0, 25.0]
+goal = [150.0, 200.0, 25.0]
+speed = 1.5
+max_vertical_speed = 0.3
+"""
+    loaded = parse_scenario(text, base_dir=tmp_path)
+    return loaded.scenario, build_environment(
+        loaded.scenario, terrain_heights=loaded.terrain_heights
+    )
+
+
+def test_a_shoal_is_crossed_only_where_the_auv_can_climb_over_it_in_time(tmp_path):
+    scenario, env = shoal_bar(tmp_path)
+    problem = problem_from_scenario(scenario, env)
+    s = problem.settings
+    routes = terrain_routes(env, s)
+    # The water over the bar is deep enough for the band, but not straight ahead at 0.2.
+    assert routes.blocked.tolist() == [True]
+    route = routes.routes[0]
+    f = np.linspace(0.0, 1.0, 2001)[:, None]
+    line = np.concatenate([route[i] + f * (route[i + 1] - route[i]) for i in range(len(route) - 1)])
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    over = (np.abs(line[:, 1] - 150.0) <= 10.0) & (line[:, 0] <= 300.0)
+    if over.any():  # where it crosses the bar, it has had the run to climb 20 m, both ways
+        k = s.climb_ceiling[0] / np.sqrt(1.0 - s.climb_ceiling[0] ** 2)
+        rise = (SURFACE - 8.0) + s.altitude_floor[0] + 1.0 - 25.0
+        assert np.all(np.minimum(arc[over], arc[-1] - arc[over]) * k >= rise)
+    # The seeded knots' path keeps the band and the climb limit.
+    knots = route_knots(routes, problem.settings, 0, problem.model.n_knots, SURFACE)
+    path = problem.paths(knots.reshape(1, -1))[0, 0]
+    altitude = path[:, 2] - env.terrain.height(path)
+    assert altitude.min() >= scenario.auvs[0].altitude[0]
+    climb = np.abs(np.diff(path[:, 2])) / np.linalg.norm(np.diff(path, axis=0), axis=1)
+    assert climb.max() <= scenario.auvs[0].climb_limit

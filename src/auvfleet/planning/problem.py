@@ -18,8 +18,8 @@ from auvfleet.planning import _fused
 from auvfleet.planning.channels import (
     DEFAULT_WEIGHTS,
     CriticalChannels,
-    channel_particles,
     problem_channels,
+    route_through_channels,
 )
 from auvfleet.planning.objectives import (
     FleetSettings,
@@ -32,6 +32,9 @@ from auvfleet.planning.objectives import (
 from auvfleet.planning.spline import control_points, spline_basis
 from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
 from auvfleet.scenario.model import Scenario
+
+#: Share of the initial swarm seeded along terrain routes when an AUV's line is blocked.
+ROUTED_SHARE = 0.25
 
 
 @dataclass(frozen=True)
@@ -123,6 +126,13 @@ class FleetPathProblem:
         """Routes round land and shoals for the AUVs whose straight line is blocked."""
         return terrain_routes(self.env, self.settings)
 
+    @property
+    def routed_share(self) -> float:
+        """Share of the swarm the boundary injection routes when an AUV's straight line is
+        blocked by terrain (0 when none is): their only seeds that do not cross land."""
+        routed = any(r is not None for r in self.terrain_routes.routes)
+        return ROUTED_SHARE if routed else 0.0
+
     def boundary_candidates(self, count: int, rng: np.random.Generator) -> np.ndarray:
         """(count, n_var) decision vectors routed through the critical channels (§3.1.3).
 
@@ -131,20 +141,25 @@ class FleetPathProblem:
         particle's knots jittered by up to a quarter of a grid cell across and 2 m up or
         down, so that no two coincide.
         """
-        X = channel_particles(self, count, rng, self.channel_weights, channels=self.channels)
+        injection = route_through_channels(
+            self, count, rng, self.channel_weights, channels=self.channels
+        )
+        X = injection.X
         routes = self.terrain_routes
-        if count == 0 or not routes.blocked.any():
+        if count == 0 or all(r is None for r in routes.routes):
             return X
         D = self.model.n_knots
         knots = X.reshape(count, self.n_auvs, D, 3).copy()
         cell = min(float(routes.x[1] - routes.x[0]), float(routes.y[1] - routes.y[0]))
         z_top = float(self.env.bounds[2, 1])
-        for m in np.flatnonzero(routes.blocked):
+        for m in range(self.n_auvs):
             base = route_knots(routes, self.settings, int(m), D, z_top)
             if base is None:
                 continue
+            # Half the particles keep the paper's channels where they route the AUV.
+            take = ~injection.routed[:, m] | (np.arange(count) % 2 == 0)
             jitter = rng.uniform(-1.0, 1.0, (count, D, 3)) * np.array([0.25 * cell] * 2 + [2.0])
-            knots[:, m] = base[None] + jitter
+            knots[take, m] = base[None] + jitter[take]
         return np.clip(knots.reshape(count, -1), self.lower, self.upper)
 
     # --- decoding ----------------------------------------------------------------------

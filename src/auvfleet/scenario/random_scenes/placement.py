@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from auvfleet.environment.terrain import Terrain
 from auvfleet.scenario.random_scenes.scales import _Scales
@@ -78,9 +79,56 @@ def _round_point(p: NDArray, decimals: int) -> NDArray:
     return np.round(np.asarray(p, dtype=np.float64), decimals)
 
 
+#: Share of the vehicle's climb limit a connection between start and goal may use.
+_CLIMB_SHARE = 0.8
+#: Largest side of the grid the flyable connection is judged on (cells).
+_REACH_CELLS = 200
+
+
+def _flyable_connection(world: _World, s: _Scales, auv: _AUV) -> bool:
+    """Whether water links ``auv``'s start and goal that it can fly through: deep enough
+    for its band (``alt_need`` above the highest seabed of each cell) and, climbing at
+    most ``_CLIMB_SHARE`` of its limit, reachable from its start and leaving time to
+    reach its goal (height ≤ z_end + k·r from each end, k the climb's horizontal slope,
+    r the horizontal distance), one cell off every shore. The straight line is blocked;
+    without this a scene may have no flyable plan at all (a shoal the AUV cannot climb
+    over in time between two bodies of deep water)."""
+    t = world.terrain
+    heights = t.heights if world.heights is None else world.heights
+    factor = max(1, math.ceil(max(heights.shape) / _REACH_CELLS))
+    ny, nx = heights.shape
+    pad = np.pad(heights, ((0, (-ny) % factor), (0, (-nx) % factor)), mode="edge")
+    floor = pad.reshape(pad.shape[0] // factor, factor, -1, factor).max(axis=(1, 3))
+    x = t.x[0] + (t.x[1] - t.x[0]) * (factor * np.arange(floor.shape[1]) + 0.5 * (factor - 1))
+    y = t.y[0] + (t.y[1] - t.y[0]) * (factor * np.arange(floor.shape[0]) + 0.5 * (factor - 1))
+    climb = _CLIMB_SHARE * s.max_vertical_speed / s.speed
+    k = climb / math.sqrt(1.0 - climb * climb)
+    gx, gy = np.meshgrid(x, y)
+    high = np.full(floor.shape, s.depth - s.surface_pad)
+    for end in (auv.start, auv.goal):
+        high = np.minimum(high, end[2] + k * np.hypot(gx - end[0], gy - end[1]))
+    water = floor + s.alt_need <= high
+    if len(world.solids):
+        z = np.clip(high, 0.0, None)
+        pts = np.column_stack([gx.ravel(), gy.ravel(), z.ravel()])
+        water &= (world.solids.clearance(pts) >= s.d_safe).reshape(water.shape)
+    water &= ~ndimage.binary_dilation(~water, structure=np.ones((3, 3), bool))
+    labels, _ = ndimage.label(water, structure=np.ones((3, 3), bool))
+
+    def body(p: NDArray) -> NDArray:
+        # The bodies of water within two cells of an end (an end may lie near a shore).
+        i = int(np.clip(np.rint((p[1] - y[0]) / (y[1] - y[0])), 0, y.size - 1))
+        j = int(np.clip(np.rint((p[0] - x[0]) / (x[1] - x[0])), 0, x.size - 1))
+        near = labels[max(i - 2, 0) : i + 3, max(j - 2, 0) : j + 3]
+        return np.unique(near[near > 0])
+
+    return bool(np.intersect1d(body(auv.start), body(auv.goal)).size)
+
+
 def _auv_ok(world: _World, s: _Scales, auv: _AUV, ends: list[NDArray]) -> bool:
     """Whether ``auv`` may join a fleet whose starts and goals are ``ends``: endpoints with
-    room, 2·d_safe from every other endpoint, in one body of water, its line blocked."""
+    room, 2·d_safe from every other endpoint, in one body of water, its line blocked, and
+    a flyable connection round what blocks it."""
     if not (_endpoint_ok(world, s, auv.start) and _endpoint_ok(world, s, auv.goal)):
         return False
     if np.linalg.norm(auv.goal - auv.start) < 4.0 * s.d_safe:
@@ -90,7 +138,9 @@ def _auv_ok(world: _World, s: _Scales, auv: _AUV, ends: list[NDArray]) -> bool:
     label = world.component(auv.start[:2])
     if label == 0 or label != world.component(auv.goal[:2]):
         return False
-    return _block_depth(world, s, auv.start, auv.goal) >= s.block_margin
+    if _block_depth(world, s, auv.start, auv.goal) < s.block_margin:
+        return False
+    return _flyable_connection(world, s, auv)
 
 
 def _place_fleet(
