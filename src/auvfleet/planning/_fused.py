@@ -87,13 +87,18 @@ def fleet_path_terms(
     out,  # (P, M, 9): length, energy, smoothness, threat, arrival, violations, depth,
     #                   min clearance, min altitude
     t_node,  # (P, M, S) output: time at each sample
-    d1,  # (P, M, S, 3) dp/du at the samples, or (0, 0, 0, 3): the envelope from the samples
-    d2,  # (P, M, S, 3) d²p/du², likewise
+    ctrl,  # (P, M, C, 3) the splines' control points, or (0, 0, 0, 3): envelope from samples
+    coef,  # (4, C − 1, C) the spline's cubic pieces per control point (spline_pieces)
+    piece,  # (S,) each sample's piece
+    local,  # (S,) its parameter within the piece. The derivatives are computed here from
+    #        the pieces, not stored: two (P, M, S, 3) arrays cost more to write and read.
 ):  # pragma: no cover - jit
     n_p, n_m, n_s, _ = paths.shape
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
-    analytic = d1.shape[0] > 0
+    analytic = ctrl.shape[0] > 0
+    n_c = ctrl.shape[2]
+    n_piece = max(n_c - 1, 0)
     du = 1.0 / max(n_s - 1, 1)
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
@@ -107,6 +112,16 @@ def fleet_path_terms(
         min_clear = np.inf
         min_alt = np.inf
         finite = True
+        # The cubic pieces of this path, a·τ³ + b·τ² + c·τ + d per coordinate.
+        pc = np.zeros((3, n_piece, 3))
+        if analytic:
+            for q in range(3):
+                for j in range(n_piece):
+                    for k in range(n_c):
+                        w = coef[q, j, k]
+                        if w != 0.0:
+                            for c in range(3):
+                                pc[q, j, c] += w * ctrl[p, m, k, c]
         # --- points -------------------------------------------------------------------
         for i in range(n_s):
             px = paths[p, m, i, 0]
@@ -150,15 +165,20 @@ def fleet_path_terms(
             if analytic:
                 # The vehicle's envelope on the spline itself: climb |z'|/|p'| and the
                 # horizontal turning radius (x'² + y'²)^1.5 / |x'y'' − y'x''|.
-                ax = d1[p, m, i, 0]
-                ay = d1[p, m, i, 1]
-                az = d1[p, m, i, 2]
+                j = piece[i]
+                tau = local[i]
+                # p' = 3a·τ² + 2b·τ + c, p'' = 6a·τ + 2b.
+                ax = (3.0 * pc[0, j, 0] * tau + 2.0 * pc[1, j, 0]) * tau + pc[2, j, 0]
+                ay = (3.0 * pc[0, j, 1] * tau + 2.0 * pc[1, j, 1]) * tau + pc[2, j, 1]
+                az = (3.0 * pc[0, j, 2] * tau + 2.0 * pc[1, j, 2]) * tau + pc[2, j, 2]
+                bx = 6.0 * pc[0, j, 0] * tau + 2.0 * pc[1, j, 0]
+                by = 6.0 * pc[0, j, 1] * tau + 2.0 * pc[1, j, 1]
                 speed = math.sqrt(ax * ax + ay * ay + az * az)
                 if abs(az) > climb_max[m] * speed:
                     viol += 1.0
                     depth += (abs(az) - climb_max[m] * speed) * du
                 h2 = ax * ax + ay * ay
-                cross = abs(ax * d2[p, m, i, 1] - ay * d2[p, m, i, 0])
+                cross = abs(ax * by - ay * bx)
                 if turn_min[m] > 0.0 and cross > 0.0:
                     r = h2 * math.sqrt(h2) / cross
                     if r < turn_min[m]:
@@ -310,12 +330,29 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
                     w = (tk - t0) / (t1 - t0)
                 for c in range(3):
                     pos[m, c] = (1.0 - w) * paths[p, m, i, c] + w * paths[p, m, i + 1, c]
+            # Twice the longest step of any AUV since the previous grid time bounds how
+            # much closer than at the grid time a pair can have come in between.
+            reach = 0.0
+            if k > 0:
+                for m in range(n_m):
+                    ux = pos[m, 0] - prev[m, 0]
+                    uy = pos[m, 1] - prev[m, 1]
+                    uz = pos[m, 2] - prev[m, 2]
+                    reach = max(reach, ux * ux + uy * uy + uz * uz)
+                reach = 2.0 * math.sqrt(reach)
             for a in range(n_m):
                 for b in range(a + 1, n_m):
                     dx = pos[a, 0] - pos[b, 0]
                     dy = pos[a, 1] - pos[b, 1]
                     dz = pos[a, 2] - pos[b, 2]
-                    d_grid = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    dd = dx * dx + dy * dy + dz * dz
+                    far = max(min_sep, d_safe + margin) + reach
+                    if k > 0 and dd >= far * far:
+                        # Too far apart to have come close or to lower the least separation.
+                        if comm[a, b] and dd > d_com * d_com:
+                            com += math.sqrt(dd) - d_com
+                        continue
+                    d_grid = math.sqrt(dd)
                     d = d_grid
                     if k > 0:
                         # The closest approach since the previous grid time, with both
@@ -324,7 +361,10 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
                         ey = dy - (prev[a, 1] - prev[b, 1])
                         ez = dz - (prev[a, 2] - prev[b, 2])
                         ee = ex * ex + ey * ey + ez * ez
-                        if ee > 0.0:
+                        # It is at least d_grid − |e|: when that cannot lower the least
+                        # separation nor come within d_safe + margin, skip the exact one.
+                        gap = d_grid - max(min_sep, d_safe + margin)
+                        if ee > 0.0 and (gap < 0.0 or gap * gap < ee):
                             # r(s) = r_k − (1 − s)·e, s ∈ [0, 1]; minimise |r(s)|².
                             s = 1.0 - (dx * ex + dy * ey + dz * ez) / ee
                             s = min(1.0, max(0.0, s))

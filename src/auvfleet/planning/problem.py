@@ -29,7 +29,7 @@ from auvfleet.planning.objectives import (
     topology_pairs,
     total_fitness,
 )
-from auvfleet.planning.spline import control_points, spline_basis
+from auvfleet.planning.spline import control_points, spline_basis, spline_pieces
 from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
 from auvfleet.scenario.model import Scenario
 
@@ -214,18 +214,27 @@ class FleetPathProblem:
             return self.terms_of_paths(self.paths(X))
         ctrl = np.ascontiguousarray(self.control_points(X))
         paths = self._sampled(ctrl, self.model.basis)
-        d1 = self._sampled(ctrl, self.model.derivative_basis(1))
-        d2 = self._sampled(ctrl, self.model.derivative_basis(2))
-        return self.terms_of_paths(paths, (d1, d2))
+        return self.terms_of_paths(paths, ctrl)
 
-    def terms_of_paths(self, paths: np.ndarray, derivatives=None) -> tuple[FleetTerms, np.ndarray]:
-        """As :meth:`terms`, for already sampled paths (P, M, S, 3); ``derivatives`` are
-        (dp/du, d²p/du²) at the samples, each (P, M, S, 3), when known."""
+    def terms_of_paths(self, paths: np.ndarray, ctrl=None) -> tuple[FleetTerms, np.ndarray]:
+        """As :meth:`terms`, for already sampled paths (P, M, S, 3); ``ctrl`` are their
+        control points (P, M, D + 2, 3), when known: the envelope is then measured on the
+        spline's derivatives, else on the samples' polygon."""
         s = self.settings
         paths = np.ascontiguousarray(paths, dtype=np.float64)
         n_p, n_m, n_s, _ = paths.shape
-        if derivatives is None:
-            derivatives = (np.zeros((0, 0, 0, 3)), np.zeros((0, 0, 0, 3)))
+        if ctrl is None:
+            derivatives = (
+                np.zeros((0, 0, 0, 3)),
+                np.zeros((4, 0, 0)),
+                np.zeros(0, np.int64),
+                np.zeros(0),
+            )
+        else:
+            derivatives = (
+                np.ascontiguousarray(ctrl, dtype=np.float64),
+                *spline_pieces(self.model.n_knots, n_s),
+            )
         out = np.empty((n_p, n_m, 9))
         t_node = np.empty((n_p, n_m, n_s))
         _fused.fleet_path_terms(

@@ -42,6 +42,32 @@ def spline_basis(
     return _basis(int(n_knots), int(n_samples), bc_type, int(derivative))
 
 
+@lru_cache(maxsize=32)
+def _pieces(n_knots: int, n_samples: int, bc_type: str):
+    n_ctrl = n_knots + 2
+    u_ctrl = np.linspace(0.0, 1.0, n_ctrl)
+    spline = CubicSpline(u_ctrl, np.eye(n_ctrl), bc_type=bc_type, axis=0)
+    coef = np.ascontiguousarray(spline.c)  # (4, n_ctrl − 1, n_ctrl): per piece, per unit vector
+    u = np.linspace(0.0, 1.0, n_samples)
+    piece = np.clip(np.searchsorted(u_ctrl, u, side="right") - 1, 0, n_ctrl - 2)
+    local = np.ascontiguousarray(u - u_ctrl[piece])
+    for a in (coef, piece, local):
+        a.flags.writeable = False
+    return coef, piece.astype(np.int64), local
+
+
+def spline_pieces(
+    n_knots: int, n_samples: int, bc_type: str = "not-a-knot"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The spline's cubic pieces, for derivatives at the samples from few operations.
+
+    Returns ``(coef, piece, local)``: ``coef`` (4, D + 1, D + 2) — piece j of the spline
+    through control points C is Σ_q (coef[q, j] · C) · τ^(3 − q), τ = u − u_j — and, per
+    sample, its piece (S,) and τ (S,). Cached and read-only.
+    """
+    return _pieces(int(n_knots), int(n_samples), bc_type)
+
+
 def control_points(knots: np.ndarray, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
     """Stack [start, knots..., goal] per AUV.
 
