@@ -391,7 +391,12 @@ def describe_scenario(loaded: LoadedScenario) -> str:
     p = s.planner
     lines.append(
         f"planner    {p.algorithm}: {p.particles} particles × {p.iterations} iterations, "
-        f"{p.knots} knots, {p.samples} points per path"
+        f"{p.knots} knots, "
+        + (
+            "points per path from the route (auto)"
+            if p.samples == "auto"
+            else f"{p.samples} points per path"
+        )
     )
     return "\n".join(lines)
 

@@ -29,6 +29,7 @@ from auvfleet.planning.objectives import (
     topology_pairs,
     total_fitness,
 )
+from auvfleet.planning.resolution import AUTO, PathResolution, path_resolution
 from auvfleet.planning.spline import control_points, spline_basis, spline_pieces
 from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
 from auvfleet.scenario.model import Scenario
@@ -317,10 +318,15 @@ class FleetPathProblem:
         return total_fitness(terms, self.settings, progress)
 
 
-def fleet_settings(scenario: Scenario) -> FleetSettings:
-    """The :class:`FleetSettings` of a scenario."""
+def fleet_settings(scenario: Scenario, resolution: PathResolution | None = None) -> FleetSettings:
+    """The :class:`FleetSettings` of a scenario, at ``resolution`` (its ``samples`` and
+    margins; needed where the scenario says ``"auto"``, see :func:`path_resolution`)."""
     auvs = scenario.auvs
     p = scenario.planner
+    if resolution is None:
+        if AUTO in (p.samples, p.altitude_margin):
+            raise ValueError("planner: 'auto' fields need the environment (path_resolution)")
+        resolution = PathResolution(p.knots, p.samples, p.altitude_margin, p.clearance_margin)
     return FleetSettings(
         starts=np.array([a.start for a in auvs], dtype=np.float64),
         goals=np.array([a.goal for a in auvs], dtype=np.float64),
@@ -344,9 +350,9 @@ def fleet_settings(scenario: Scenario) -> FleetSettings:
         energy_gamma=p.energy.gamma,
         mu_soft=p.penalty.soft,
         mu_violation=p.penalty.violation,
-        time_samples=p.samples,
-        altitude_margin=p.altitude_margin,
-        clearance_margin=p.clearance_margin,
+        time_samples=resolution.samples,
+        altitude_margin=resolution.altitude_margin,
+        clearance_margin=resolution.clearance_margin,
         separation_margin=p.separation_margin,
         altitude_tolerance=scenario.safety.altitude_tolerance,
         **(_flyability(auvs) if p.enforce_flyability else {}),
@@ -363,11 +369,12 @@ def _flyability(auvs) -> dict[str, np.ndarray]:
 
 def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProblem:
     """The planning problem of ``scenario`` in its environment ``env``."""
+    resolution = path_resolution(scenario, env)
     return FleetPathProblem(
         env,
-        fleet_settings(scenario),
-        n_knots=scenario.planner.knots,
-        n_samples=scenario.planner.samples,
+        fleet_settings(scenario, resolution),
+        n_knots=resolution.knots,
+        n_samples=resolution.samples,
         names=[a.name for a in scenario.auvs],
         knot_order=scenario.planner.knot_order,
         density_ratio=env.global_density / scenario.density_max,

@@ -363,14 +363,17 @@ class Planner(_Section):
     particles: PositiveInt = 100
     iterations: PositiveInt = 100
     knots: PositiveInt = 10
-    samples: Annotated[int, Strict(), Field(ge=4)] = 200
+    samples: Annotated[int, Strict(), Field(ge=4)] | Literal["auto"] = 200
+    """S, points per path (and of the pair terms' time grid); ``"auto"``: from the route's
+    length and the terrain's cell (:mod:`auvfleet.planning.resolution`)."""
     topology: Literal["all", "chain"] = "all"
     knot_order: Literal["progress", "index"] = "progress"
     """How a particle's knots are strung into a path: ``"progress"`` visits them in order
     of their progress along the start → goal line (no loops; see docs/decisions.md),
     ``"index"`` in the order they are stored (the paper's literal reading)."""
-    altitude_margin: NonNegativeFloat = 1.0
-    """Samples closer than this to the seabed count as violations [m] (see below)."""
+    altitude_margin: NonNegativeFloat | Literal["auto"] = 1.0
+    """Samples closer than this to the seabed count as violations [m] (see below);
+    ``"auto"``: from the terrain's slope and the samples' spacing."""
     clearance_margin: NonNegativeFloat = 0.5
     """Samples closer than this to a solid or to a face of the domain count as violations [m]."""
     separation_margin: NonNegativeFloat = 0.5

@@ -40,6 +40,7 @@ from auvfleet.planning.channels import (
 )
 from auvfleet.planning.init_quality import quality_measures
 from auvfleet.planning.problem import fleet_settings
+from auvfleet.planning.resolution import path_resolution
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
 from auvfleet.viz.environment_figures import (
@@ -191,7 +192,7 @@ def init_scatter_figure(
         }
     methods = tuple(pops)
     if channels is None and any(m in CHANNEL_PANELS for m in methods):
-        settings = fleet_settings(scenario)
+        settings = fleet_settings(scenario, path_resolution(scenario, env))
         channels = critical_channels(
             env,
             scenario.seamounts,
