@@ -1,6 +1,6 @@
 """Safety of the whole mission over many seeds: collisions, separation, goal reach.
 
-Run:  python benchmarks/mission_safety.py [--seeds 20] [--scenarios default,stress]
+Run:  python benchmarks/mission_safety.py [--seeds 20] [--scenarios default,stress,salish-sea]
           [--algorithm imopso]
 
 For every scenario and seed s = 0 … N−1: plan with the algorithm (seed s), fly the
@@ -17,7 +17,7 @@ import time
 import warnings
 from collections import Counter
 
-from auvfleet.environment.build import build_environment
+from auvfleet.environment.build import build_loaded
 from auvfleet.mission.simulate import run_mission
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
@@ -32,8 +32,8 @@ def main() -> None:
     warnings.simplefilter("ignore")
     print(f"{args.algorithm} plans, seeds 0…{args.seeds - 1}, {time.strftime('%Y-%m-%d')}\n")
     for name in args.scenarios.split(","):
-        scenario = load_scenario(name).scenario
-        env = build_environment(scenario)
+        loaded = load_scenario(name)  # a built-in name or a scenario file
+        scenario, env = loaded.scenario, build_loaded(loaded)
         d_safe = scenario.safety.d_safe
         n_obs = len(scenario.dynamic.obstacles)
         print(f"### {name} (d_safe = {d_safe} m, {n_obs} moving obstacles)\n")

@@ -23,28 +23,36 @@ from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 
 @numba.njit(cache=True, parallel=True)
-def sample_paths_kernel(ctrl, basis, out):  # pragma: no cover - jit
-    """out (P, M, S, 3) = basis (S, C) · ctrl (P, M, C, 3), the spline of every path.
+def sample_paths_kernel(ctrl, coef, piece, local, out):  # pragma: no cover - jit
+    """out (P, M, S, 3): the spline of every path through its control points ctrl
+    (P, M, C, 3), at the samples, from its cubic pieces (``spline.spline_pieces``:
+    ``coef`` (4, C − 1, C), each sample's ``piece`` and ``local`` parameter).
 
-    A batched numpy matmul of these small matrices costs about three times as much.
+    Per path the pieces cost 4·(C − 1)·C products, then three per coordinate and sample,
+    against C per coordinate and sample for the basis product B · C (``spline.sample_paths``,
+    the same numbers to round-off); a batched numpy matmul costs about three times that.
     """
     n_p, n_m, n_c, _ = ctrl.shape
-    n_s = basis.shape[0]
+    n_s = piece.shape[0]
+    n_piece = n_c - 1
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
         m = pm % n_m
+        pc = np.zeros((4, n_piece, 3))
+        for q in range(4):
+            for j in range(n_piece):
+                for k in range(n_c):
+                    w = coef[q, j, k]
+                    if w != 0.0:
+                        for c in range(3):
+                            pc[q, j, c] += w * ctrl[p, m, k, c]
         for i in range(n_s):
-            x = 0.0
-            y = 0.0
-            z = 0.0
-            for k in range(n_c):
-                b = basis[i, k]
-                x += b * ctrl[p, m, k, 0]
-                y += b * ctrl[p, m, k, 1]
-                z += b * ctrl[p, m, k, 2]
-            out[p, m, i, 0] = x
-            out[p, m, i, 1] = y
-            out[p, m, i, 2] = z
+            j = piece[i]
+            tau = local[i]
+            for c in range(3):
+                out[p, m, i, c] = (
+                    (pc[0, j, c] * tau + pc[1, j, c]) * tau + pc[2, j, c]
+                ) * tau + pc[3, j, c]
 
 
 @numba.njit(cache=True, inline="always")

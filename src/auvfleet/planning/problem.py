@@ -185,17 +185,19 @@ class FleetPathProblem:
         return control_points(self.knots(X), self.settings.starts, self.settings.goals)
 
     def paths(self, X: np.ndarray) -> np.ndarray:
-        """Decision vectors (P, n_var) → sampled paths (P, M, S, 3): basis · control points.
+        """Decision vectors (P, n_var) → sampled paths (P, M, S, 3): the spline of each.
 
         Computed by a compiled kernel; :func:`~auvfleet.planning.spline.sample_paths` is the
         same product in numpy (equal to round-off).
         """
-        return self._sampled(np.ascontiguousarray(self.control_points(X)), self.model.basis)
+        return self._sampled(np.ascontiguousarray(self.control_points(X)))
 
-    def _sampled(self, ctrl: np.ndarray, basis: np.ndarray) -> np.ndarray:
-        """``basis`` (S, D + 2) · control points (P, M, D + 2, 3) → (P, M, S, 3)."""
-        out = np.empty((ctrl.shape[0], self.n_auvs, basis.shape[0], 3))
-        _fused.sample_paths_kernel(ctrl, basis, out)
+    def _sampled(self, ctrl: np.ndarray) -> np.ndarray:
+        """Control points (P, M, D + 2, 3) → the splines at the S samples (P, M, S, 3)."""
+        out = np.empty((ctrl.shape[0], self.n_auvs, self.model.n_samples, 3))
+        _fused.sample_paths_kernel(
+            ctrl, *spline_pieces(self.model.n_knots, self.model.n_samples), out
+        )
         return out
 
     # --- scoring -----------------------------------------------------------------------
@@ -214,7 +216,7 @@ class FleetPathProblem:
         if not self.checks_flyability:
             return self.terms_of_paths(self.paths(X))
         ctrl = np.ascontiguousarray(self.control_points(X))
-        paths = self._sampled(ctrl, self.model.basis)
+        paths = self._sampled(ctrl)
         return self.terms_of_paths(paths, ctrl)
 
     def terms_of_paths(self, paths: np.ndarray, ctrl=None) -> tuple[FleetTerms, np.ndarray]:

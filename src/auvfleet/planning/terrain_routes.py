@@ -93,19 +93,20 @@ _FIT_RISE_SHARE = 0.85
 
 @dataclass(frozen=True)
 class TerrainChannels:
-    """The channel ridges of one AUV's water: Voronoi ridges between two obstacles.
+    """The channel graph of one AUV's water: the Voronoi ridges a route may follow.
 
     Attributes
     ----------
     segments : ndarray, shape (R, 2, 2)
-        Ridge end points (x, y) [m], every one in passable water.
+        Ridge end points (x, y) [m], every one in the water a route may use.
     owners : ndarray of int, shape (R, 2)
-        The obstacles either side, ``owners[r, 0] < owners[r, 1]``: 0 is the domain's wall,
-        k ≥ 1 the obstacle of ``labels == k``.
+        The obstacles either side, ``owners[r, 0] <= owners[r, 1]``: 0 is the domain's
+        edge, k ≥ 1 the obstacle of ``labels == k``. Equal owners: a ridge along one
+        obstacle's water (round a peninsula); different: a channel between two.
     widths : ndarray, shape (R,)
         Free width across each ridge [m].
     labels : ndarray of int, shape (ny, nx)
-        The obstacle each grid cell belongs to, 0 for passable water.
+        The obstacle each grid cell belongs to, 0 for water.
     """
 
     segments: NDArray[np.float64]
@@ -138,7 +139,8 @@ class TerrainRoutes:
 
 
 def terrain_routes(env, settings, *, max_cells: int = 250) -> TerrainRoutes:
-    """The shortest channel route of every AUV whose straight line is blocked.
+    """The channel route of every AUV whose straight line is blocked, and the straight
+    line of those whose line crosses ground that rises into their band (module notes).
 
     Parameters
     ----------
@@ -179,7 +181,7 @@ def terrain_routes(env, settings, *, max_cells: int = 250) -> TerrainRoutes:
         blocked[m] = True
         # Water shallower than both ends costs more, by the climb above them in units of
         # the band: a route round a shoal beats one over it that the swarm must climb.
-        need = settings.altitude_min[m] + settings.altitude_margin + _SLACK
+        need = _band(settings, m)
         top = max(settings.starts[m, 2], settings.goals[m, 2])
         lift = np.clip(floor + need - top, 0.0, None) / need
         for _ in range(_REPAIRS):
@@ -191,7 +193,8 @@ def terrain_routes(env, settings, *, max_cells: int = 250) -> TerrainRoutes:
             unclimbable = _unclimbable_cells(route, floor, x, y, settings, m, z_top)
             if unclimbable is None:
                 break
-            # A shoal the route reaches too soon to climb over: impassable, search again.
+            # A shoal the route reaches too soon to climb over: impassable, search again
+            # (after the last search the route is kept as it is, the best seed there is).
             water[unclimbable] = False
             passable = _route_water(water, solid, settings, x, y)
         routes[m] = route
@@ -203,7 +206,7 @@ def _rises_into_band(a, b, floor, x, y, settings, m: int) -> bool:
     n = max(2, int(np.ceil(np.hypot(*(b - a)) / (0.5 * min(_step(x), _step(y))))))
     f = np.linspace(0.0, 1.0, n)
     iy, ix = _cell_of(a + f[:, None] * (b - a), x, y)
-    need = settings.altitude_min[m] + settings.altitude_margin + _SLACK
+    need = _band(settings, m)
     z = settings.starts[m, 2] + f * (settings.goals[m, 2] - settings.starts[m, 2])
     return bool(np.any(floor[iy, ix] + need > z))
 
@@ -222,7 +225,7 @@ def _unclimbable_cells(route, floor, x, y, settings, m: int, z_top: float):
     s = np.linspace(0.0, arc[-1], max(int(np.ceil(arc[-1] / (0.5 * min(_step(x), _step(y))))), 2))
     pts = np.stack([np.interp(s, arc, route[:, k]) for k in range(2)], axis=1)
     iy, ix = _cell_of(pts, x, y)
-    band = floor[iy, ix] + settings.altitude_min[m] + settings.altitude_margin + _SLACK
+    band = floor[iy, ix] + _band(settings, m)
     k = _horizontal_slope(float(settings.climb_ceiling[m]))
     z0, z1 = settings.starts[m, 2], settings.goals[m, 2]
     high = np.minimum(z_top - _SURFACE_MARGIN, np.minimum(z0 + k * s, z1 + k * (arc[-1] - s)))
@@ -270,7 +273,7 @@ def route_knots(
     basis = spline_basis(n_knots, n)
     ends = basis[:, :1] * settings.starts[m] + basis[:, -1:] * settings.goals[m]
     inner = basis[:, 1:-1]
-    need = settings.altitude_min[m] + settings.altitude_margin + _SLACK
+    need = _band(settings, m)
     lift = np.zeros(n)
     for _ in range(_FITS):
         aim = target - ends
@@ -295,7 +298,7 @@ def _lowest_depth_profile(routes, settings, m: int, route, arc, at) -> NDArray:
     cell = 0.5 * min(_step(routes.x), _step(routes.y))
     s = np.linspace(0.0, arc[-1], max(int(np.ceil(arc[-1] / cell)) + 1, 2))
     pts = np.stack([np.interp(s, arc, route[:, k]) for k in range(2)], axis=1)
-    band = routes.floor_at(pts) + settings.altitude_min[m] + settings.altitude_margin + _SLACK
+    band = routes.floor_at(pts) + _band(settings, m)
     if settings.climb_limit is None:
         return np.interp(at, s, band)
     # Half the climb limit: the spline fitted to this profile rounds its kinks off and
@@ -311,6 +314,12 @@ def _lowest_depth_profile(routes, settings, m: int, route, arc, at) -> NDArray:
     return out
 
 
+def _band(settings, m: int) -> float:
+    """Height AUV ``m`` keeps above the floor: its band's lower edge, the planner's altitude
+    margin and ``_SLACK`` [m]."""
+    return float(settings.altitude_min[m]) + float(settings.altitude_margin) + _SLACK
+
+
 def _horizontal_slope(climb: float) -> float:
     """dz per metre horizontal of a path climbing at |dz/ds| = ``climb`` along its length."""
     return climb / np.sqrt(max(1.0 - climb * climb, 1e-12))
@@ -321,7 +330,7 @@ def _horizontal_slope(climb: float) -> float:
 
 def _water(floor, x, y, settings, m: int, z_top: float) -> NDArray[np.bool_]:
     """(ny, nx) the cells deep enough for AUV ``m`` in reach of its climb (module notes)."""
-    need = float(settings.altitude_min[m]) + float(settings.altitude_margin) + _SLACK
+    need = _band(settings, m)
     high = np.full(floor.shape, z_top - _SURFACE_MARGIN)
     if settings.climb_limit is not None and np.isfinite(settings.climb_ceiling[m]):
         k = _horizontal_slope(float(settings.climb_ceiling[m]))
