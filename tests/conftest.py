@@ -104,3 +104,48 @@ def write_scenario(tmp_path):
         return path
 
     return write
+
+
+@pytest.fixture
+def terrain_scene(tmp_path):
+    """A builder of scenes on a terrain grid of one's own: ``terrain_scene(heights,
+    resolution, depth, auvs, planner="")`` saves ``heights`` (ny, nx) [m] as the terrain
+    file, frames the domain on it (z up to ``depth``, the sea surface), adds a still
+    frozen current, the ``[[auvs]]`` TOML ``auvs`` and an optional ``[planner]`` body, and
+    returns ``(scenario, environment)``."""
+    import numpy as np
+
+    from auvfleet.environment.build import build_environment
+    from auvfleet.scenario.load import parse_scenario
+
+    def build(heights, resolution: float, depth: float, auvs: str, planner: str = ""):
+        heights = np.asarray(heights, dtype=np.float64)
+        np.save(tmp_path / "terrain.npy", heights)
+        ny, nx = heights.shape
+        text = f"""
+name = "terrain-scene"
+[domain]
+x = [0.0, {(nx - 1) * resolution}]
+y = [0.0, {(ny - 1) * resolution}]
+z = [0.0, {depth}]
+[terrain]
+resolution = {resolution}
+file = "terrain.npy"
+[current]
+mode = "frozen"
+duration = 100.0
+snapshot_dt = 10.0
+grid = 32
+margin = 10.0
+[[current.layers]]
+z = {0.5 * depth}
+background = [0.0, 0.0]
+{auvs}
+{"[planner]" if planner else ""}
+{planner}
+"""
+        loaded = parse_scenario(text, base_dir=tmp_path)
+        env = build_environment(loaded.scenario, terrain_heights=loaded.terrain_heights)
+        return loaded.scenario, env
+
+    return build

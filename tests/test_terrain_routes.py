@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from auvfleet.environment.build import build_environment
 from auvfleet.planning.problem import problem_from_scenario
 from auvfleet.planning.terrain_routes import route_knots, terrain_routes
-from auvfleet.scenario.load import parse_scenario
 
 SURFACE = 40.0
 
 
-def two_islands(tmp_path, gap: float = 60.0):
+def two_islands(terrain_scene, gap: float = 60.0):
     """400 m × 300 m of 30 m deep water, two islands side by side across the middle with
     a channel of ``gap`` metres between them; an AUV whose straight line crosses the
     western island, one whose line stays south of both."""
@@ -23,25 +21,7 @@ def two_islands(tmp_path, gap: float = 60.0):
     west = (np.abs(gx - (200.0 - gap / 2 - 80.0)) <= 80.0) & (np.abs(gy - 150.0) <= 60.0)
     east = (np.abs(gx - (200.0 + gap / 2 + 80.0)) <= 80.0) & (np.abs(gy - 150.0) <= 60.0)
     heights[west | east] = SURFACE
-    np.save(tmp_path / "islands.npy", heights)
-    text = f"""
-name = "two-islands"
-[domain]
-x = [0.0, 400.0]
-y = [0.0, 300.0]
-z = [0.0, {SURFACE}]
-[terrain]
-resolution = 5.0
-file = "islands.npy"
-[current]
-mode = "frozen"
-duration = 100.0
-snapshot_dt = 10.0
-grid = 32
-margin = 10.0
-[[current.layers]]
-z = 20.0
-background = [0.0, 0.0]
+    auvs = """
 [[auvs]]
 name = "across"
 start = [120.0, 20.0, 25.0]
@@ -51,15 +31,11 @@ name = "south"
 start = [20.0, 30.0, 25.0]
 goal = [380.0, 40.0, 25.0]
 """
-    (tmp_path / "s.toml").write_text(text, "utf-8")
-    loaded = parse_scenario(text, base_dir=tmp_path)
-    return loaded.scenario, build_environment(
-        loaded.scenario, terrain_heights=loaded.terrain_heights
-    )
+    return terrain_scene(heights, 5.0, SURFACE, auvs)
 
 
-def test_the_route_goes_through_the_channel_between_two_islands(tmp_path):
-    scenario, env = two_islands(tmp_path)
+def test_the_route_goes_through_the_channel_between_two_islands(terrain_scene):
+    scenario, env = two_islands(terrain_scene)
     problem = problem_from_scenario(scenario, env)
     routes = terrain_routes(env, problem.settings)
     assert routes.blocked.tolist() == [True, False]  # only 'across' crosses land
@@ -80,8 +56,8 @@ def test_the_route_goes_through_the_channel_between_two_islands(tmp_path):
     assert np.all(knots[:, 2] < SURFACE)
 
 
-def test_seeded_particles_of_a_blocked_auv_follow_its_route(tmp_path):
-    scenario, env = two_islands(tmp_path)
+def test_seeded_particles_of_a_blocked_auv_follow_its_route(terrain_scene):
+    scenario, env = two_islands(terrain_scene)
     problem = problem_from_scenario(scenario, env)
     X = problem.boundary_candidates(8, np.random.default_rng(0))
     knots = X.reshape(8, 2, problem.model.n_knots, 3)
@@ -93,8 +69,8 @@ def test_seeded_particles_of_a_blocked_auv_follow_its_route(tmp_path):
     assert len({k.tobytes() for k in knots[:, 0]}) == 8
 
 
-def test_a_closed_channel_sends_the_route_round_the_islands(tmp_path):
-    scenario, env = two_islands(tmp_path, gap=0.0)
+def test_a_closed_channel_sends_the_route_round_the_islands(terrain_scene):
+    scenario, env = two_islands(terrain_scene, gap=0.0)
     problem = problem_from_scenario(scenario, env)
     routes = terrain_routes(env, problem.settings)
     # Round the islands' outer ends is still water: a longer route exists.
@@ -103,8 +79,8 @@ def test_a_closed_channel_sends_the_route_round_the_islands(tmp_path):
     assert np.max(np.abs(route[:, 0] - 200.0)) > 150.0
 
 
-def test_terrain_channels_are_found_between_the_two_islands(tmp_path):
-    scenario, env = two_islands(tmp_path)
+def test_terrain_channels_are_found_between_the_two_islands(terrain_scene):
+    scenario, env = two_islands(terrain_scene)
     routes = terrain_routes(env, problem_from_scenario(scenario, env).settings)
     channels = routes.channels[0]
     iy, ix = (np.abs(routes.y - 150.0)).argmin(), (np.abs(routes.x - 110.0)).argmin()
@@ -124,7 +100,7 @@ def test_terrain_channels_are_found_between_the_two_islands(tmp_path):
     assert np.all(channels.widths[gap][~inside] > 55.0)
 
 
-def shoal_bar(tmp_path):
+def shoal_bar(terrain_scene):
     """400 m × 300 m of 30 m deep water crossed at y = 150 by a bar of shoals 8 m under
     the surface from x = 0 to 300; deep water round its eastern end. One AUV 15 m above
     the seabed either side of the bar, 40 m from it: climbing at its limit (0.2) it cannot
@@ -134,25 +110,7 @@ def shoal_bar(tmp_path):
     gx, gy = np.meshgrid(x, y)
     heights = np.full(gx.shape, SURFACE - 30.0)
     heights[(np.abs(gy - 150.0) <= 10.0) & (gx <= 300.0)] = SURFACE - 8.0
-    np.save(tmp_path / "bar.npy", heights)
-    text = f"""
-name = "shoal-bar"
-[domain]
-x = [0.0, 400.0]
-y = [0.0, 300.0]
-z = [0.0, {SURFACE}]
-[terrain]
-resolution = 5.0
-file = "bar.npy"
-[current]
-mode = "frozen"
-duration = 100.0
-snapshot_dt = 10.0
-grid = 32
-margin = 10.0
-[[current.layers]]
-z = 20.0
-background = [0.0, 0.0]
+    auvs = """
 [[auvs]]
 name = "deep"
 start = [150.0, 100.0, 25.0]
@@ -160,14 +118,11 @@ goal = [150.0, 200.0, 25.0]
 speed = 1.5
 max_vertical_speed = 0.3
 """
-    loaded = parse_scenario(text, base_dir=tmp_path)
-    return loaded.scenario, build_environment(
-        loaded.scenario, terrain_heights=loaded.terrain_heights
-    )
+    return terrain_scene(heights, 5.0, SURFACE, auvs)
 
 
-def test_a_shoal_is_crossed_only_where_the_auv_can_climb_over_it_in_time(tmp_path):
-    scenario, env = shoal_bar(tmp_path)
+def test_a_shoal_is_crossed_only_where_the_auv_can_climb_over_it_in_time(terrain_scene):
+    scenario, env = shoal_bar(terrain_scene)
     problem = problem_from_scenario(scenario, env)
     s = problem.settings
     routes = terrain_routes(env, s)

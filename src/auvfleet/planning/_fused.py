@@ -22,6 +22,23 @@ from auvfleet.environment.currents import current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 
+@numba.njit(cache=True)
+def _cubic_pieces(ctrl, p, m, coef):  # pragma: no cover - jit
+    """(4, C − 1, 3): the coefficients (a, b, c, d) of every cubic piece of path (p, m)
+    with control points ctrl[p, m] (C, 3), from ``coef`` (4, C − 1, C) of
+    ``spline.spline_pieces``."""
+    n_c = ctrl.shape[2]
+    pc = np.zeros((4, n_c - 1, 3))
+    for q in range(4):
+        for j in range(n_c - 1):
+            for k in range(n_c):
+                w = coef[q, j, k]
+                if w != 0.0:
+                    for c in range(3):
+                        pc[q, j, c] += w * ctrl[p, m, k, c]
+    return pc
+
+
 @numba.njit(cache=True, parallel=True)
 def sample_paths_kernel(ctrl, coef, piece, local, out):  # pragma: no cover - jit
     """out (P, M, S, 3): the spline of every path through its control points ctrl
@@ -32,20 +49,12 @@ def sample_paths_kernel(ctrl, coef, piece, local, out):  # pragma: no cover - ji
     against C per coordinate and sample for the basis product B · C (``spline.sample_paths``,
     the same numbers to round-off); a batched numpy matmul costs about three times that.
     """
-    n_p, n_m, n_c, _ = ctrl.shape
+    n_p, n_m, _, _ = ctrl.shape
     n_s = piece.shape[0]
-    n_piece = n_c - 1
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
         m = pm % n_m
-        pc = np.zeros((4, n_piece, 3))
-        for q in range(4):
-            for j in range(n_piece):
-                for k in range(n_c):
-                    w = coef[q, j, k]
-                    if w != 0.0:
-                        for c in range(3):
-                            pc[q, j, c] += w * ctrl[p, m, k, c]
+        pc = _cubic_pieces(ctrl, p, m, coef)
         for i in range(n_s):
             j = piece[i]
             tau = local[i]
@@ -105,8 +114,6 @@ def fleet_path_terms(
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
     analytic = ctrl.shape[0] > 0
-    n_c = ctrl.shape[2]
-    n_piece = max(n_c - 1, 0)
     du = 1.0 / max(n_s - 1, 1)
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
@@ -121,15 +128,7 @@ def fleet_path_terms(
         min_alt = np.inf
         finite = True
         # The cubic pieces of this path, a·τ³ + b·τ² + c·τ + d per coordinate.
-        pc = np.zeros((3, n_piece, 3))
-        if analytic:
-            for q in range(3):
-                for j in range(n_piece):
-                    for k in range(n_c):
-                        w = coef[q, j, k]
-                        if w != 0.0:
-                            for c in range(3):
-                                pc[q, j, c] += w * ctrl[p, m, k, c]
+        pc = _cubic_pieces(ctrl, p, m, coef) if analytic else np.zeros((4, 0, 3))
         # --- points -------------------------------------------------------------------
         for i in range(n_s):
             px = paths[p, m, i, 0]
