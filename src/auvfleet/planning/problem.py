@@ -124,23 +124,26 @@ class FleetPathProblem:
 
     @cached_property
     def terrain_routes(self) -> TerrainRoutes:
-        """Routes round land and shoals for the AUVs whose straight line is blocked."""
+        """Terrain routes: round land and shoals for the AUVs whose straight line is
+        blocked, over rising ground with a climbable depth profile (computed once)."""
         return terrain_routes(self.env, self.settings)
 
     @property
     def routed_share(self) -> float:
-        """Share of the swarm the boundary injection routes when an AUV's straight line is
-        blocked by terrain (0 when none is): their only seeds that do not cross land."""
+        """Least share of the swarm the boundary injection seeds when an AUV has a terrain
+        route (0 when none has): the density ratio that sets N_boundary (§3.1.3) counts
+        listed obstacles only, and left such AUVs two bound-vertex particles."""
         routed = any(r is not None for r in self.terrain_routes.routes)
         return ROUTED_SHARE if routed else 0.0
 
     def boundary_candidates(self, count: int, rng: np.random.Generator) -> np.ndarray:
         """(count, n_var) decision vectors routed through the critical channels (§3.1.3).
 
-        An AUV whose straight line crosses land or water too shallow for it is routed
-        along its terrain route instead (:mod:`~auvfleet.planning.terrain_routes`), each
-        particle's knots jittered by up to a quarter of a grid cell across and 2 m up or
-        down, so that no two coincide.
+        An AUV with a terrain route (:mod:`~auvfleet.planning.terrain_routes`: its
+        straight line crosses land or water too shallow for it, or rising ground) is
+        seeded along it instead — in every particle, or in every other one where the
+        channels route it too — its knots jittered by up to a quarter of a grid cell
+        across and 2 m up or down, so that no two coincide.
         """
         injection = route_through_channels(
             self, count, rng, self.channel_weights, channels=self.channels

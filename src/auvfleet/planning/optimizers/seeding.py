@@ -59,8 +59,8 @@ def channel_seeded_population(
     if not boundary_injection:
         return X
     n_boundary = boundary_count(particles, n_base, k_boundary, density_ratio(problem))
-    # Terrain-blocked AUVs: their routes seed a share of the swarm the density ratio,
-    # which counts listed obstacles only, does not see (FleetPathProblem.routed_share).
+    # AUVs with terrain routes: a share of the swarm the density ratio, which counts
+    # listed obstacles only, does not give them (FleetPathProblem.routed_share).
     share = float(getattr(problem, "routed_share", 0.0))
     if share > 0.0:
         n_boundary = max(n_boundary, min(particles // 2, n_base + round(share * particles)))
