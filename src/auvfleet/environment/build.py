@@ -144,7 +144,7 @@ def build_current(scenario: Scenario, snapshots: dict | None = None):
 
 
 def build_density(scenario: Scenario, terrain: Terrain, obstacles: StaticObstacles):
-    """The density field of SPEC §1.7 from the static scene."""
+    """The density field ρ_obs (docs/model.md) from the static scene."""
 
     def is_blocked(points: np.ndarray) -> np.ndarray:
         below = points[..., 2] < terrain.height(points)

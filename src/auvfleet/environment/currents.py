@@ -1,4 +1,4 @@
-"""Layered ocean currents (SPEC §1.6): the Navier–Stokes field and the frozen analytic mode.
+"""Layered ocean currents (paper §2.3): the Navier–Stokes field and the frozen analytic mode.
 
 The current is horizontal and organised in layers at heights ``z_l``. Each layer is a 2-D
 flow: a uniform background ``U_l`` plus the flow of a set of Lamb–Oseen vortices.

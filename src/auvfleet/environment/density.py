@@ -1,4 +1,4 @@
-"""Obstacle density ρ_obs (SPEC §1.7).
+"""Obstacle density ρ_obs (not defined by the paper; docs/model.md).
 
 The local density at p is the blocked fraction of a horizontal disc of radius r_ρ around p
 at p's height, blocked meaning inside a static solid, below the seabed, or inside a moving

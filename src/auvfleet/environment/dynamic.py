@@ -1,4 +1,4 @@
-"""Moving obstacles: spheres driven by the Newtonian model of SPEC §1.5.
+"""Moving obstacles: spheres driven by the Newtonian model of Sun & Lv 2025 §2.2.2.
 
 For obstacle i with position p, velocity v and current waypoint p_end::
 
@@ -7,7 +7,7 @@ For obstacle i with position p, velocity v and current waypoint p_end::
     p(t+Δt)  = p + v·Δt + ½·a·Δt² + σ_p·N_p
 
 with damping(v) = γ·v (linear, default) or γ·‖v‖·v (quadratic drag, γ = ½ C_d ρ A).
-Decisions (documented in SPEC §1.5 and here):
+Decisions (documented in docs/model.md, docs/decisions.md and here):
 
 - an obstacle that comes within its radius of its waypoint takes the next one of its own
   list, cyclically, so it keeps moving for the whole mission;
@@ -28,7 +28,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class DynamicModel:
-    """Parameters shared by all moving obstacles (SPEC §1.5). Units in the field names."""
+    """Parameters shared by all moving obstacles (§2.2.2). Units in the field names."""
 
     tendency_gain: float = 0.3  # κ [m/s²]
     damping: float = 0.2  # γ [1/s] (linear) or [1/m] (quadratic)
@@ -60,7 +60,7 @@ class ObstacleTrack:
 def model_acceleration(
     model: DynamicModel, positions: np.ndarray, velocities: np.ndarray, goals: np.ndarray
 ) -> np.ndarray:
-    """The noise-free acceleration of SPEC §1.5, (N, 3) [m/s²]: pull towards the goal
+    """The noise-free acceleration of §2.2.2, (N, 3) [m/s²]: pull towards the goal
     minus damping. The stochastic step adds ξ_a to it; predictors use it as it is."""
     to_goal = goals - positions
     dist = np.linalg.norm(to_goal, axis=1, keepdims=True)

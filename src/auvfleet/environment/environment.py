@@ -31,7 +31,7 @@ class Environment:
     """Terrain, static solids, moving obstacles, currents and density of one scenario.
 
     Every query takes arrays of points of any leading shape, ``(..., 3)`` for (x, y, z) or
-    ``(..., 2)`` where only (x, y) matter, in metres in the ENU frame (z up, SPEC §0), and
+    ``(..., 2)`` where only (x, y) matter, in metres in the ENU frame (z up, docs/model.md), and
     returns arrays of that leading shape.
 
     Parameters
@@ -85,7 +85,7 @@ class Environment:
         return p[..., 2] - self.terrain.height(p)
 
     def in_water(self, points) -> np.ndarray:
-        """True where points are in the box and above the seabed (SPEC §0)."""
+        """True where points are in the box and above the seabed (docs/model.md, "Conventions")."""
         return self.in_domain(points) & (self.altitude(points) > 0.0)
 
     def clearance(self, points) -> np.ndarray:
@@ -108,7 +108,7 @@ class Environment:
         return self.current_field.velocity(points, t)
 
     def density(self, points, dynamic_positions=None) -> np.ndarray:
-        """Local obstacle density ρ_obs in [0, 1] at ``points`` (..., 3) (SPEC §1.7).
+        """Local obstacle density ρ_obs in [0, 1] at ``points`` (..., 3) (docs/model.md).
 
         ``dynamic_positions`` (N, 3) adds the moving obstacles at those centres.
         """

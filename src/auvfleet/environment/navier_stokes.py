@@ -1,4 +1,4 @@
-"""Two-dimensional incompressible flow on a periodic square, in vorticity form (SPEC §1.6).
+"""Two-dimensional incompressible flow on a periodic square, in vorticity form (paper §2.3).
 
 Each current layer is a 2-D flow governed by
 

@@ -1,6 +1,6 @@
 """Static solids — vertical cylinders and axis-aligned cuboids — with exact clearance.
 
-Each solid is a column from below the seabed up to its top height z = H (SPEC §1.4). The
+Each solid is a column from below the seabed up to its top height z = H (Sun & Lv 2025 §2.2.1). The
 column is taken to extend downwards without end: a point below the seabed is a violation
 in its own right, and the unbounded column makes the clearance exact and independent of the
 terrain. Clearance is the signed Euclidean distance to the solid: positive outside,
@@ -178,7 +178,7 @@ class StaticObstacles:
     def footprint_heights(self, gx: np.ndarray, gy: np.ndarray) -> np.ndarray:
         """Top height of the tallest solid over each (gx, gy) [m], −inf where none.
 
-        Used to force the exported elevation grid to the obstacle heights (SPEC §1.4).
+        Used to force the exported elevation grid to the obstacle heights (§2.2.1).
         """
         top = np.full(np.shape(gx), -np.inf)
         for c in self.cylinders:

@@ -1,4 +1,4 @@
-"""The seabed: a height map on a regular grid with bilinear queries (SPEC §1.1–§1.3)."""
+"""The seabed: a height map on a regular grid with bilinear queries (Sun & Lv 2025 §2.1)."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def grid_axis(lo: float, hi: float, resolution: float) -> np.ndarray:
 
 
 def base_wave(x: np.ndarray, y: np.ndarray, amplitude: float, scale: float, offset: float):
-    """The deterministic part of H_base of SPEC §1.1 [m] at (x, y) [m]."""
+    """The deterministic part of H_base of §2.1 [m] at (x, y) [m]."""
     xs = x / scale
     ys = y / scale
     rs = np.hypot(xs, ys)
@@ -52,8 +52,9 @@ def smoothed_noise(
 ) -> np.ndarray:
     """White noise smoothed by a Gaussian kernel, rescaled to standard deviation ``std``.
 
-    SPEC §1.1 decision: per-cell white noise of the paper's size would be a bed of spikes,
-    so the noise has correlation length ``length_cells`` (kernel sigma, in grid cells).
+    Decision (docs/model.md, §2.1): per-cell white noise of the paper's size would be a bed
+    of spikes, so the noise has correlation length ``length_cells`` (kernel sigma, in grid
+    cells).
     """
     if std == 0.0:
         return np.zeros(shape)
@@ -73,7 +74,7 @@ class Terrain:
         Seabed height z [m] (positive up) at the nodes, row index along y.
     base : ndarray, shape (ny, nx), optional
         The base terrain H_base without seamounts (procedural terrain only); dynamic
-        obstacles keep their clearance above it (SPEC §1.5). Defaults to ``heights``.
+        obstacles keep their clearance above it (§2.2.2). Defaults to ``heights``.
     """
 
     def __init__(self, x: np.ndarray, y: np.ndarray, heights: np.ndarray, base=None):
@@ -86,7 +87,7 @@ class Terrain:
             )
         self.base = self.heights if base is None else np.ascontiguousarray(base, np.float64)
         # The floor that moving obstacles keep above: the higher of base and seabed, so
-        # neither the base terrain of SPEC §1.5 nor a seamount is entered.
+        # neither the base terrain of §2.2.2 nor a seamount is entered.
         self.floor = np.maximum(self.base, self.heights)
 
     @property
@@ -119,9 +120,9 @@ class Terrain:
         seamounts: Sequence[SeamountShape] = (),
         rng: np.random.Generator,
     ) -> Terrain:
-        """The composite terrain of SPEC §1.3 on the grid ``x`` × ``y``.
+        """The composite terrain H_total of §2.1 on the grid ``x`` × ``y``.
 
-        H_total = max(H_base, max_i H_peak_i) + roughness, with H_base the wave of §1.1
+        H_total = max(H_base, max_i H_peak_i) + roughness, with H_base the base wave
         plus smoothed noise. Both noise fields are drawn once from ``rng``.
         """
         gx, gy = np.meshgrid(x, y)

@@ -1,4 +1,4 @@
-"""Improved Dynamic Window Approach for one AUV (SPEC §5.1–§5.4).
+"""Improved Dynamic Window Approach for one AUV (Sun & Lv 2025 §4, §5.4).
 
 One call of :func:`dwa_step` samples the dynamic window, rolls every candidate out over
 the horizon at once (arrays of shape (C, T_p, 3), no loop over candidates), discards the
@@ -16,7 +16,7 @@ Admissibility (hard, never traded against cost), for every rollout step:
   back out, and cannot creep in);
 - distance to every predicted moving obstacle's surface, less one standard deviation of
   the prediction, at least the dynamic safety distance d = v·t_resp + δ_min of that
-  candidate (SPEC §5.3) — or not less than now;
+  candidate (§4.3) — or not less than now;
 - distance to every neighbour's announced rollout at least d_safe + v·t_resp, plus
   ``auv_margin`` for a neighbour with priority over this vehicle (this one yields) — or
   not less than now.
@@ -68,7 +68,7 @@ class DWAConfig:
     weight_rates : tuple of 4 float
         λ of the softmax weights of (goal, obstacle, smoothness, energy).
     progress_scale : float
-        t̃ = mission progress × this scale (SPEC §5.2 decision).
+        t̃ = mission progress × this scale (a decision on §4.2's t, docs/model.md).
     k_speed, k_yaw : float
         k1, k2 of C_energy = ∫ (k1 (v − V)² + k2 ω²) dt, V the cruise speed.
     epsilon : float
@@ -86,7 +86,7 @@ class DWAConfig:
     theta_safe : float
         θ_safe at zero density [rad] (30°); scaled by 1 + ρ_obs/ρ_max.
     collision_threshold : float
-        Collision probability above which the speed correction of §5.3 applies.
+        Collision probability above which the speed correction of §4.3 applies.
     recovery_tie : float
         A recovery prefers braking and climbing unless another candidate keeps this much
         farther inside the hard constraints [m].
@@ -264,7 +264,7 @@ def _norm(a: np.ndarray) -> np.ndarray:
 
 
 def cost_weights(progress: float, rates: Sequence[float], scale: float) -> np.ndarray:
-    """w_j(t) = exp(−λ_j t̃) / Σ_k exp(−λ_k t̃) with t̃ = progress · scale (SPEC §5.2)."""
+    """w_j(t) = exp(−λ_j t̃) / Σ_k exp(−λ_k t̃) with t̃ = progress · scale (§4.2)."""
     tt = min(max(float(progress), 0.0), 1.0) * scale
     z = [-float(lam) * tt for lam in rates]
     top = max(z)
@@ -580,7 +580,7 @@ def dwa_step(
 def _speed_correction(
     env, t, state, limits, control, rollout, hazards, cfg, safety, dt, neighbours
 ):
-    """§5.3: v_new = v_prev · max(0, 1 − d_safe / ‖p̂_obs − p_AUV‖) towards the nearest
+    """§4.3: v_new = v_prev · max(0, 1 − d_safe / ‖p̂_obs − p_AUV‖) towards the nearest
     predicted obstacle, approached at the deceleration limit, only if still admissible."""
     dist = _norm(hazards.centres - rollout[:, None, :])
     nearest = float(np.nanmin(dist))

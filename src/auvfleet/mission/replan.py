@@ -1,4 +1,4 @@
-"""Rolling re-planning of one AUV's remaining path (SPEC §6 item 3).
+"""Rolling re-planning of one AUV's remaining path (the paper's "rolling path correction").
 
 When an AUV strays from its path or stops making progress along it, the rest of its
 route is planned again from where it is, with the global planner on a reduced budget,

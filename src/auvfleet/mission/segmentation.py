@@ -1,4 +1,4 @@
-"""Segmentation points on a global path: the local goals of the DWA (SPEC §6 item 2).
+"""Segmentation points on a global path: the local goals of the DWA (Sun & Lv 2025 §5.1).
 
 λ_k = 1 − ‖c(p_k)‖/c_max + α·ρ_obs(p_k)/ρ_max is 1 in slack water far from obstacles,
 below 1 where the current is strong and above 1 where obstacles are dense. The paper

@@ -1,4 +1,4 @@
-"""The fleet mission (SPEC §6, the paper's Algorithm 1): fly the global plan in simulated time.
+"""The fleet mission (Sun & Lv 2025 §5, Algorithm 1): fly the global plan in simulated time.
 
 :func:`run_mission` takes a feasible global plan and executes it at Δt:
 

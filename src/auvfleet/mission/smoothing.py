@@ -1,4 +1,4 @@
-"""Collaborative B-spline smoothing of the fleet's reference paths (SPEC §6 item 4).
+"""Collaborative B-spline smoothing of the fleet's reference paths (Sun & Lv 2025 §5.3).
 
 Each AUV's global path, as a function of its planned time, is replaced by a cubic
 smoothing B-spline (scipy's ``make_smoothing_spline``, one per coordinate) and checked:

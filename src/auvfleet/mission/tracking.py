@@ -1,4 +1,4 @@
-"""Sensing and prediction of the moving obstacles for the fleet (SPEC §5.3).
+"""Sensing and prediction of the moving obstacles for the fleet (Sun & Lv 2025 §4.3).
 
 Every step each active AUV senses the obstacles within its sensing range; neighbours
 share what they see, and (decision) the fleet pools its observations into one history —

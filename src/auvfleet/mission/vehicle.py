@@ -1,4 +1,4 @@
-"""Kinematic AUV of SPEC §5.1: speed, yaw-rate and vertical-speed limits, drift in the current.
+"""Kinematic AUV (docs/model.md): speed, yaw-rate and vertical-speed limits, drift in the current.
 
 State (x, y, z, ψ, v, ω, w): ẋ = v cos ψ + c_x, ẏ = v sin ψ + c_y, ż = w + c_z, ψ̇ = ω.
 The controls (v, ω, w) are the speed through the water [m/s], the yaw rate [rad/s] and
@@ -20,7 +20,7 @@ __all__ = ["VehicleLimits", "VehicleState", "advance"]
 
 @dataclass(frozen=True)
 class VehicleLimits:
-    """Limits of one AUV (SPEC §5.1, §8). Units in the names' docs.
+    """Limits of one AUV (docs/model.md). Units in the names' docs.
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """Critical channels and channel-routed particles: the boundary injection of IMOPSO.
 
-Sun & Lv 2025, §3.1.3 ("Boundary particle injection"), restated in SPEC §4.1 item 3:
+Sun & Lv 2025, §3.1.3 ("Boundary particle injection"), restated in docs/model.md:
 
 1. build the 2-D Voronoi diagram of the obstacle centres (solids and seamount tops);
 2. for every Voronoi edge e between obstacles i and j, W(e) = the least free width across
@@ -19,7 +19,7 @@ Decisions of this module (the paper gives the formulas, not these details):
   that passes over a low reef is still free to do so — the injected knots only *seed* the
   swarm). A seamount is not a solid but terrain; its footprint is the region where it
   pushes an AUV at the *navigable height* z_nav below the minimum altitude,
-  {H_peak(x, y) ≥ z_nav − Δh_min}, which for the Gaussian of SPEC §1.2 is the ellipse with
+  {H_peak(x, y) ≥ z_nav − Δh_min}, which for the Gaussian of §2.1 is the ellipse with
   semi-axes σ·sqrt(2·ln(h / (z_nav − Δh_min))). A seamount whose top stays below
   z_nav − Δh_min blocks nothing at that height and is left out of the diagram. z_nav
   defaults to the lowest start or goal height of the fleet (the seamounts that would push
@@ -321,7 +321,7 @@ def critical_channels(
     n_samples: int = 16,
     obstacles: ChannelObstacles | None = None,
 ) -> CriticalChannels:
-    """The Voronoi critical channels of a scene (Sun & Lv 2025 §3.1.3; SPEC §4.1 item 3).
+    """The Voronoi critical channels of a scene (Sun & Lv 2025 §3.1.3).
 
     Parameters
     ----------
@@ -478,14 +478,14 @@ def channel_score(
 ) -> NDArray[np.float64]:
     """Critical score S(x) = w1·W_ref/W(x) + w2·ρ_obs(x)/ρ_ref + w3·‖c(x, t)‖/c_ref.
 
-    Sun & Lv 2025 §3.1.3; SPEC §4.1 item 3. With the reference scales at 1 (the default)
+    Sun & Lv 2025 §3.1.3. With the reference scales at 1 (the default)
     this is the paper's S(x) = w1/W(x) + w2·ρ_obs(x) + w3·‖c(x)‖. Higher is more critical:
     narrower, more crowded, stronger current.
 
     Parameters
     ----------
     env : Environment
-        Supplies ρ_obs (SPEC §1.7) and the current c (SPEC §1.6).
+        Supplies ρ_obs (docs/model.md) and the current c (§2.3).
     points : array_like, shape (..., 3)
         Points x [m] (z matters for ρ_obs and c).
     width : array_like, shape (...)
@@ -584,7 +584,7 @@ def channel_particles(
 ) -> NDArray[np.float64]:
     """``count`` decision vectors whose knots pass through critical channels.
 
-    The boundary injection's channel particles (Sun & Lv 2025 §3.1.3; SPEC §4.1 item 3);
+    The boundary injection's channel particles (Sun & Lv 2025 §3.1.3);
     :func:`route_through_channels` does the work and documents ``options``.
 
     Parameters
@@ -661,7 +661,7 @@ def route_through_channels(
     Notes
     -----
     z_raw is the start–goal height interpolated by progress plus jitter; every knot is then
-    clamped into its AUV's band, z = max(H + Δh_min, min(z_raw, H + Δh_max)) (SPEC §4.1),
+    clamped into its AUV's band, z = max(H + Δh_min, min(z_raw, H + Δh_max)) (§3.1.3),
     and last clipped to the box, which wins where the band leaves it.
     """
     count = int(count)

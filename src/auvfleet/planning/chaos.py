@@ -1,4 +1,4 @@
-"""Chaotic initialisation and perturbation primitives of IMOPSO (SPEC §4.1; paper §3.1, §3.3).
+"""Chaotic initialisation and perturbation primitives of IMOPSO (paper §3.1, §3.3).
 
 Pure functions over numpy arrays; every random draw comes from the ``numpy.random.Generator``
 passed in. Positions use the optimizers' layout (n_particles, n_var).
@@ -67,7 +67,7 @@ def chebyshev_map(x: np.ndarray | float, order: float) -> np.ndarray:
 
 
 def chaos_order(density_ratio: float) -> float:
-    """Density-dependent Chebyshev order n = 2 + 3·clip(ρ_obs/ρ_max, 0, 1) (SPEC §4.1.1).
+    """Density-dependent Chebyshev order n = 2 + 3·clip(ρ_obs/ρ_max, 0, 1) (§3.1.1).
 
     Parameters
     ----------
@@ -81,7 +81,7 @@ def chaos_order(density_ratio: float) -> float:
 
     Notes
     -----
-    **Decision (SPEC):** the paper's extraction reads "n = 2 + 3·ρ_max ρ_obs"; the ratio
+    **Decision** (docs/model.md): the paper's extraction reads "n = 2 + 3·ρ_max ρ_obs"; the ratio
     ρ_obs/ρ_max keeps n in [2, 5], the range the paper describes (low chaotic intensity in
     sparse water, high where obstacles are dense).
     """
@@ -248,7 +248,7 @@ def levy_steps(shape: int | tuple[int, ...], beta: float, rng: np.random.Generat
     numpy.ndarray
         Steps whose tails fall as |s|^(−β): P(|step| > s) → (2/π)·Γ(β)·sin(πβ/2)·s^(−β),
         the tail of the standard symmetric β-stable law, which is what σ_u is chosen for.
-        The paper's factor 0.01 (SPEC §4.1.5) is *not* included; the caller applies it.
+        The paper's factor 0.01 (§3.3.1) is *not* included; the caller applies it.
 
     Notes
     -----

@@ -1,7 +1,7 @@
 """Initialisation quality: the four initial populations of IMOPSO's ablation, measured.
 
-Sun & Lv 2025 §6 (Figs 3–5) show random and CPB initial swarms, with and without
-pre-iteration and boundary injection, as pictures only; SPEC §7 asks to *measure* them too.
+Sun & Lv 2025 §6.1 (Figs 3–5) show random and CPB initial swarms, with and without
+pre-iteration and boundary injection, as pictures only; auvfleet *measures* them too.
 This module draws the four populations the issue names and computes three measures on each:
 
 ``random``
@@ -253,7 +253,7 @@ def compare_initialisations(
     methods: Sequence[str] = METHODS,
     **options: Any,
 ) -> list[dict[str, Any]]:
-    """The initialisation comparison of SPEC §7: measures per method, median over seeds.
+    """The initialisation comparison of §6.1 (Figs 3–5): measures per method, median over seeds.
 
     Parameters
     ----------

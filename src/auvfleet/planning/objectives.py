@@ -1,13 +1,13 @@
-"""The objectives and constraints of SPEC §3, for whole populations of fleet paths.
+"""The objectives and constraints (Sun & Lv 2025 §5.2), for whole populations of fleet paths.
 
 Paths have shape (P, M, S, 3): P candidate plans (particles), M AUVs, S samples per path.
 This module holds the *definitions* — :class:`FleetSettings`, the per-term arrays
 :class:`FleetTerms`, the weighting into the total fitness — and :func:`evaluate_reference`,
-a plain-numpy implementation written to be read against the SPEC. The planners call the
+a plain-numpy implementation written to be read against docs/model.md. The planners call the
 fused numba kernels of :mod:`auvfleet.planning._fused`, which compute the same numbers about
 ten times faster; the tests hold the two to each other.
 
-Time along a path (SPEC §2) is a forward sweep: the AUV enters segment j at t_j, the current
+Time along a path (docs/model.md) is a forward sweep: the AUV enters segment j at t_j, the current
 is taken at the segment's midpoint at t_j + ‖Δp_j‖ / (2V) (the still-water estimate of the
 time it reaches the midpoint), and Δt_j = ‖Δp_j‖ / v_g,j with the ground speed
 v_g = (c·ê) + sqrt((c·ê)² − ‖c‖² + V²). A segment without a positive real root is infeasible
@@ -149,7 +149,7 @@ class FleetTerms:
 
 
 def total_fitness(terms: FleetTerms, settings: FleetSettings, progress: float = 1.0):
-    """J of SPEC §3 per plan, shape (P,), with the dynamic penalty at ``progress``.
+    """J (§5.2; docs/model.md) per plan, shape (P,), with the dynamic penalty at ``progress``.
 
     J = w_L·L + w_E·E + w_S·S + w_T·T + w_sep·f2 + μ(t)·(g1 + g2) + μ_V(t)·V, where the
     per-AUV terms are summed over the fleet and V = violating samples + penetration depth

@@ -1,4 +1,4 @@
-"""Prediction–correction: forecast moving obstacles and the environment state (SPEC §4.1, §5.3).
+"""Prediction–correction: forecast moving obstacles and the environment state (§3.1.3, §4.3).
 
 The paper corrects its plans with a *hybrid physical prior + data-driven correction*: an
 ARIMA(p, d, q) forecast of what was observed, blended with a prior by a factor α
@@ -6,13 +6,13 @@ ARIMA(p, d, q) forecast of what was observed, blended with a prior by a factor �
 
     x = α · x̂_ARIMA + (1 − α) · x_prior.
 
-Two priors are used, as SPEC §4.1 item 3 and §5.3 write them:
+Two priors are used, as the paper's §3.1.3 and §4.3 write them:
 
-- for a moving obstacle (§5.3) the prior is the noise-free Newtonian model of SPEC §1.5
+- for a moving obstacle (§4.3) the prior is the noise-free Newtonian model of §2.2.2
   rolled forward from the last observed state (:func:`physics_rollout`), or constant
   velocity when the model is not known; the blended *velocity* is integrated to positions
   (:func:`predict_obstacles`);
-- for the environment state E(t) = [ρ_obs, ‖c‖, H] (§4.1 item 3, used by IMOPSO's
+- for the environment state E(t) = [ρ_obs, ‖c‖, H] (§3.1.3, used by IMOPSO's
   re-planning) the prior is the last observation x_obs
   (:func:`predict_environment_state`).
 
@@ -22,14 +22,14 @@ far too slow for every step of a simulation, so the forecaster refits only every
 ``refit_every`` observations and in between *applies* the fitted model to the new
 observations with a compiled Kalman filter, which costs microseconds (see its Notes).
 :func:`collision_probability` turns a predicted position and its standard deviation into
-the probability that an obstacle comes within a given distance of an AUV (§5.3).
+the probability that an obstacle comes within a given distance of an AUV (§4.3).
 
 This module is core: no plotting, no file IO. statsmodels is imported on first use, so
 importing the module stays cheap.
 
 References
 ----------
-.. [1] Sun, Y. & Lv, Z. (2025). Multi-AUV dynamic cooperative path planning with hybrid
+.. [1] Sun, B. & Lv, Z. (2025). Multi-AUV dynamic cooperative path planning with hybrid
    particle swarm and dynamic window algorithm in three-dimensional terrain and ocean
    current environment. *Biomimetics* 10(8), 536, §3.1.3 and §4.3.
 .. [2] Box, G. E. P., Jenkins, G. M., Reinsel, G. C. & Ljung, G. M. (2015). *Time Series
@@ -720,11 +720,11 @@ def _same_row(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 # --------------------------------------------------------------------------------------
-# Physics prior (SPEC §1.5, noise-free)
+# Physics prior (§2.2.2, noise-free)
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class PhysicsPrior:
-    """What the noise-free obstacle model of SPEC §1.5 needs to roll observed obstacles on.
+    """What the noise-free obstacle model of §2.2.2 needs to roll observed obstacles on.
 
     Parameters
     ----------
@@ -791,7 +791,7 @@ def physics_rollout(
     waypoint_counts=None,
     radii=None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Roll the noise-free obstacle model of SPEC §1.5 forward, vectorised over obstacles.
+    """Roll the noise-free obstacle model of §2.2.2 forward, vectorised over obstacles.
 
     With every noise term zero::
 
@@ -934,7 +934,7 @@ def predict_obstacles(
     joint_key: Hashable | None = None,
     max_gap: int | None = None,
 ) -> ObstaclePrediction:
-    """Predict observed moving obstacles ``steps`` steps ahead (SPEC §5.3).
+    """Predict observed moving obstacles ``steps`` steps ahead (§4.3).
 
     Each obstacle's velocity is forecast with ARIMA, blended with the prior,
 
@@ -942,7 +942,7 @@ def predict_obstacles(
 
     and integrated from the last observed position with the trapezoidal rule
     p_h = p_h−1 + ½·(v_h−1 + v_h)·Δt (v_0 the last observed velocity), which is exact for
-    the model of SPEC §1.5: with α = 0 the positions are those of :func:`physics_rollout`.
+    the model of §2.2.2: with α = 0 the positions are those of :func:`physics_rollout`.
 
     Parameters
     ----------
@@ -955,7 +955,7 @@ def predict_obstacles(
     dt : float
         Step of the history and of the prediction [s].
     steps : int
-        Horizon in steps (SPEC Table 1: T_p = 10).
+        Horizon in steps (Table 1: T_p = 10).
     physics_model : PhysicsPrior, optional
         The noise-free model and waypoints of the N observed obstacles; None means a
         constant-velocity prior (the last observed velocity).
@@ -1155,7 +1155,7 @@ def _advance_targets(prior: PhysicsPrior | None, bridge_p, rows, gap) -> Physics
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class EnvironmentForecast:
-    """Forecast of the environment state E = [ρ_obs, ‖c‖, H] (SPEC §4.1 item 3).
+    """Forecast of the environment state E = [ρ_obs, ‖c‖, H] (§3.1.3).
 
     Attributes
     ----------
@@ -1182,7 +1182,7 @@ class EnvironmentForecast:
 def environment_state(environment, points, t=0.0, dynamic_positions=None) -> np.ndarray:
     """E = [ρ_obs, ‖c‖, H] at ``points`` (..., 3) and time(s) ``t`` [s], shape (..., 3).
 
-    ρ_obs is the local density of SPEC §1.7 (with the moving obstacles at
+    ρ_obs is the local density defined in docs/model.md (with the moving obstacles at
     ``dynamic_positions`` (N, 3) when given), ‖c‖ the current speed [m/s] and H the seabed
     height [m] below each point. ``environment`` is an
     :class:`auvfleet.environment.environment.Environment`.
@@ -1203,7 +1203,7 @@ def predict_environment_state(
 ) -> EnvironmentForecast:
     """Forecast E(t) = [ρ_obs, ‖c‖, H] and correct it towards the last observation.
 
-    x_h = α · x̂_h + (1 − α) · x_obs (SPEC §4.1 item 3, Table 1: α = 0.7), where x̂ is the
+    x_h = α · x̂_h + (1 − α) · x_obs (§3.1.3, Table 1: α = 0.7), where x̂ is the
     ARIMA forecast of each component and x_obs its last valid observation.
 
     Parameters
@@ -1247,7 +1247,7 @@ def predict_environment_state(
 # Collision probability
 # --------------------------------------------------------------------------------------
 def collision_probability(pred_positions, pred_std, auv_positions, radius_sum) -> np.ndarray:
-    """Probability that an obstacle comes within ``radius_sum`` of an AUV (SPEC §5.3).
+    """Probability that an obstacle comes within ``radius_sum`` of an AUV (§4.3).
 
     The obstacle's centre is X ~ N(μ, σ²·I₃) (isotropic Gaussian, σ per axis); the AUV is
     at a. With δ = ‖μ − a‖/σ and ρ = r/σ, ‖X − a‖/σ follows the non-central chi

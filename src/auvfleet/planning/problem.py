@@ -55,7 +55,7 @@ class PathModel:
 
 
 class FleetPathProblem:
-    """Global planning for all AUVs at once (SPEC §2–§3).
+    """Global planning for all AUVs at once (Sun & Lv 2025 §5.2; docs/model.md).
 
     Parameters
     ----------
@@ -119,7 +119,7 @@ class FleetPathProblem:
 
     @cached_property
     def channels(self) -> CriticalChannels:
-        """Critical channels of the scene (SPEC §4.1 item 3), computed once."""
+        """Critical channels of the scene (§3.1.3), computed once."""
         return problem_channels(self)
 
     @cached_property

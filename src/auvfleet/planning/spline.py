@@ -1,4 +1,4 @@
-"""The path model of SPEC §2: knots to a uniform-parameter cubic spline, as one product.
+"""The path model (docs/model.md): knots to a uniform-parameter cubic spline, as one product.
 
 With the uniform parameter u_k = k / (D + 1) the cubic spline through the control points
 [start, knot_1, ..., knot_D, goal] is *linear* in them: its samples are B · C with a fixed

@@ -1,4 +1,4 @@
-"""The paper's experiments (§6, SPEC §7) as sweeps: their tasks, tables, figures, findings.
+"""The paper's experiments (§6) as sweeps: their tasks, tables, figures, findings.
 
 Each experiment lists the tasks it needs (:meth:`Experiment.specs`), turns their stored
 results into tables and findings (:meth:`Experiment.summarise`, pure: the same results

@@ -4,7 +4,7 @@ Every section of a scenario file is a pydantic model here. The models check what
 checked field by field (types, finiteness, signs, lengths, unknown keys); the checks that
 need the environment (a start inside a solid, below the seabed, ...) live in
 :mod:`auvfleet.scenario.checks`. All lengths are metres, times seconds, speeds m/s,
-angles radians, in the ENU frame with z up (SPEC §0).
+angles radians, in the ENU frame with z up (docs/model.md).
 
 Scalars are *strict*: ``"1.5"`` or ``true`` is not accepted where a number is expected,
 because a silently coerced value is a silently wrong scenario.
@@ -64,7 +64,7 @@ class Domain(_Section):
 
 
 class ProceduralTerrain(_Section):
-    """Parameters of the procedural base terrain of SPEC §1.1 and the roughness of §1.3."""
+    """Parameters of the procedural base terrain and roughness (Sun & Lv 2025 §2.1)."""
 
     amplitude: Float = 2.0
     """Vertical scale A of the base wave [m]."""
@@ -77,7 +77,7 @@ class ProceduralTerrain(_Section):
     noise_length: PositiveFloat = 4.0
     """Correlation length ℓ_b of the base noise (Gaussian kernel sigma) [m]."""
     roughness_std: NonNegativeFloat = 0.5
-    """Standard deviation of the small roughness of §1.3 [m]."""
+    """Standard deviation of the small roughness of H_total (§2.1) [m]."""
 
 
 class Terrain(_Section):
@@ -106,7 +106,7 @@ class Terrain(_Section):
 
 
 class Seamount(_Section):
-    """A Gaussian seamount (SPEC §1.2)."""
+    """A Gaussian seamount (§2.1)."""
 
     center: Vec2
     height: PositiveFloat
@@ -146,7 +146,7 @@ class DynamicObstacleSpec(_Section):
 
 
 class DynamicObstacles(_Section):
-    """The Newtonian model of SPEC §1.5, shared by all moving obstacles."""
+    """The Newtonian model of §2.2.2, shared by all moving obstacles."""
 
     radius: PositiveFloat = 4.0
     """R_obs [m]."""
@@ -326,7 +326,7 @@ class AUV(_Section):
 
 
 class Weights(_Section):
-    """Weights of the total fitness J (SPEC §3); the paper's weighting by default."""
+    """Weights of the total fitness J (§5.2; docs/model.md); the paper's weighting by default."""
 
     length: NonNegativeFloat = 1.0
     energy: NonNegativeFloat = 1.0
@@ -336,7 +336,7 @@ class Weights(_Section):
 
 
 class EnergyModel(_Section):
-    """Coefficients of the energy objective E = Σ (α‖v‖² + β‖a‖² + γ‖v − c‖)·Δt (SPEC §3)."""
+    """Coefficients of the energy objective E = Σ (α‖v‖² + β‖a‖² + γ‖v − c‖)·Δt (f3 of §5.2)."""
 
     alpha: NonNegativeFloat = 0.02
     """α, on the squared ground speed [J·s/m² per unit mass-like scale]."""
@@ -347,7 +347,7 @@ class EnergyModel(_Section):
 
 
 class Penalty(_Section):
-    """The dynamic penalty of SPEC §3: μ(t) = μ0·(1 + 9·t/T) on the soft constraints
+    """The dynamic penalty (§5.2; docs/model.md): μ(t) = μ0·(1 + 9·t/T) on the soft constraints
     (communication, timeliness) and μ_V(t) = μ_V0·(1 + 9·t/T) on hard violations."""
 
     soft: NonNegativeFloat = 1.0
@@ -357,7 +357,7 @@ class Penalty(_Section):
 
 
 class Planner(_Section):
-    """The global planner's problem size and budget (SPEC §2–§4, Table 1)."""
+    """The global planner's problem size and budget (Table 1; docs/model.md)."""
 
     algorithm: Name = "imopso"
     particles: PositiveInt = 100
@@ -394,7 +394,7 @@ class Planner(_Section):
 
 
 class DWA(_Section):
-    """The local planner's settings (SPEC §5, Table 1)."""
+    """The local planner's settings (§4, Table 1)."""
 
     samples: PositiveInt = 50
     horizon: PositiveInt = 10
@@ -458,9 +458,9 @@ class Scenario(_Section):
     seed: Annotated[int, Strict(), Field(ge=0)] = 0
     """Seeds every random draw of the environment (terrain noise, obstacle noise)."""
     density_radius: PositiveFloat = 10.0
-    """r_ρ of the local obstacle density (SPEC §1.7) [m]."""
+    """r_ρ of the local obstacle density (docs/model.md) [m]."""
     density_max: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.5
-    """ρ_max of SPEC §1.7."""
+    """ρ_max of the density ratio ρ_obs/ρ_max (docs/model.md)."""
     domain: Domain
     geo: Geo | None = None
     terrain: Terrain

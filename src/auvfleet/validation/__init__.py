@@ -1,4 +1,4 @@
-"""Independent validation of fleet paths against the environment (SPEC §2, §3).
+"""Independent validation of fleet paths against the environment (docs/model.md).
 
 A planner must never report a colliding path as a success. This module is the judge of
 every path reported feasible: it rebuilds each AUV's path from its control points, samples
@@ -315,7 +315,7 @@ def _as_obstacle_tracks(obstacles: Any) -> ObstacleTracks:
     return ObstacleTracks(*fields)
 
 
-# --- the path model (SPEC §2) ---------------------------------------------------------------
+# --- the path model (docs/model.md) ----------------------------------------------------------
 
 
 def path_parameters(n_control: int) -> NDArray[np.float64]:
@@ -326,7 +326,7 @@ def path_parameters(n_control: int) -> NDArray[np.float64]:
 
 
 def path_spline(control_points: ArrayLike) -> CubicSpline:
-    """The cubic spline of SPEC §2 through [start, knot_1 … knot_D, goal].
+    """The cubic spline of the path model (docs/model.md) through [start, knot_1 … knot_D, goal].
 
     Parameters
     ----------
@@ -425,7 +425,7 @@ def ground_speed(current: ArrayLike, tangent: ArrayLike, speed: float | ArrayLik
     -------
     ndarray, shape (...)
         v_g = (c·ê) + sqrt((c·ê)² − ‖c‖² + V²) [m/s]; NaN where there is no real root.
-        The path is feasible against the current only where v_g > 0 (SPEC §2).
+        The path is feasible against the current only where v_g > 0 (docs/model.md).
     """
     c = np.asarray(current, dtype=np.float64)
     e = np.asarray(tangent, dtype=np.float64)
@@ -473,7 +473,7 @@ def path_timing(env, points: ArrayLike, speed: float) -> PathTiming:
 
     Segment j (from sample j to j+1) takes Δt_j = ‖Δp_j‖ / v_g,j with v_g from
     :func:`ground_speed`, evaluated with the current at sample j and at the time t_j the
-    AUV reaches it: the forward sweep of SPEC §2.
+    AUV reaches it: the forward sweep of the path model (docs/model.md).
 
     Parameters
     ----------
@@ -982,7 +982,7 @@ def validate_fleet(
     envelopes: Sequence[Envelope] | None = None,
     unflyable_violations: bool = False,
 ) -> ValidationReport:
-    """Check a fleet's planned spline paths against the environment (SPEC §2, §3).
+    """Check a fleet's planned spline paths against the environment (docs/model.md).
 
     Parameters
     ----------

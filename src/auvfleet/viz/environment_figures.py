@@ -7,8 +7,8 @@ leaks between calls or into the caller's interactive session. PNGs are written
 atomically (a temporary file in the same folder, then :func:`os.replace`), so an
 interrupted run never leaves a half-written image behind.
 
-Frame and units follow SPEC §0: ENU, z up, metres; z = z_min is the deepest level and
-z = z_max the sea surface, so depth = z_max − z.
+Frame and units follow docs/model.md ("Conventions"): ENU, z up, metres; z = z_min is
+the deepest level and z = z_max the sea surface, so depth = z_max − z.
 """
 
 from __future__ import annotations

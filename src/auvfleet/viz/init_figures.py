@@ -11,7 +11,7 @@ The conventions are those of :mod:`auvfleet.viz.environment_figures`, whose draw
 are reused: a private :class:`~matplotlib.figure.Figure` with its own
 :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg` (never pyplot), cmocean ``deep``
 for depth, the AUV colours of the other figures, and PNGs written atomically (a temporary
-sibling, then :func:`os.replace`). Frame and units: SPEC §0 (ENU, metres; depth = z_max − z).
+sibling, then :func:`os.replace`). Frame and units: docs/model.md (ENU, metres; depth = z_max − z).
 """
 
 from __future__ import annotations

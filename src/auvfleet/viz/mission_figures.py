@@ -20,7 +20,8 @@ The conventions are those of :mod:`auvfleet.viz.plan_figures` and
 for depth, PNGs written to a temporary name and moved over the target. An AUV has the same
 colour as in every other figure (:func:`~auvfleet.viz.plan_figures.auv_colours`).
 
-Frame and units follow SPEC §0: ENU, z up, metres; z = z_max is the sea surface.
+Frame and units follow docs/model.md ("Conventions"): ENU, z up, metres; z = z_max is the
+sea surface.
 """
 
 from __future__ import annotations

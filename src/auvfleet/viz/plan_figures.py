@@ -18,8 +18,8 @@ for depth, PNGs written to a temporary name and moved over the target with
 :func:`os.replace`. An AUV has the same colour in every figure, the environment figure
 included: the colour of its index in the scenario's ``auvs`` list.
 
-Frame and units follow SPEC §0: ENU, z up, metres; z = z_min is the deepest level and
-z = z_max the sea surface, so depth = z_max − z.
+Frame and units follow docs/model.md ("Conventions"): ENU, z up, metres; z = z_min is
+the deepest level and z = z_max the sea surface, so depth = z_max − z.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Population-based optimizers for the global planner (SPEC §4), and their registry.
+"""Population-based optimizers for the global planner (Sun & Lv 2025 §3, §6.3), and their registry.
 
 Every optimizer minimises a :class:`Problem` (a vectorised fitness over a box) with the
 same budget and the same contract; build one by name::

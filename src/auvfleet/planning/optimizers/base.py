@@ -1,4 +1,4 @@
-"""The optimizer abstraction shared by every global planner (SPEC §4).
+"""The optimizer abstraction shared by every global planner (Sun & Lv 2025 §6.3).
 
 Three pieces, in the manner of pymoo's ``core`` and scipy.optimize:
 
@@ -19,9 +19,9 @@ Budget
 Every iteration evaluates exactly ``particles`` candidates, the initial population being
 iteration 0, so a run costs ``particles × (iterations + 1)`` evaluations, plus one final
 re-evaluation of the best candidate at ``progress = 1`` so that the reported ``fun`` uses
-the final (fixed) constraint penalty of SPEC §3. The base class checks this per iteration
+the final (fixed) constraint penalty (docs/model.md). The base class checks this per iteration
 and raises if a subclass breaks it: comparisons between algorithms are only fair at equal
-budgets (SPEC §4).
+budgets (docs/decisions.md, "Budget").
 
 Non-finite fitness
 ------------------
@@ -31,7 +31,7 @@ best-so-far.
 
 Dynamic penalties
 -----------------
-The planning problem's fitness grows with ``progress`` (SPEC §3: μ(t) rises so that early
+The planning problem's fitness grows with ``progress`` (docs/model.md: μ(t) rises so that early
 search may cross constraints and late search may not). Comparing a memory scored at an early,
 small penalty with a candidate scored now would favour the stale memory: measured on the
 default scenario, GWO and BOA never improved on their initial best. So a problem may expose
@@ -89,7 +89,7 @@ class Problem(Protocol):
     ``evaluate(X, progress)`` maps a population ``X`` of shape ``(n_pop, n_var)`` to a
     fitness of shape ``(n_pop,)``, minimised. ``progress`` in [0, 1] is the optimizer's
     fraction of its iteration budget; the planning problem raises its constraint penalty
-    with it (SPEC §3, dynamic penalty). The fitness may contain NaN or ±inf.
+    with it (the dynamic penalty, docs/model.md). The fitness may contain NaN or ±inf.
     """
 
     n_var: int
@@ -159,9 +159,9 @@ class Optimizer:
     Parameters
     ----------
     particles : int, default 100
-        Population size P: candidates evaluated per iteration (SPEC Table 1: N = 100).
+        Population size P: candidates evaluated per iteration (Table 1: N = 100).
     iterations : int, default 100
-        Iterations T after the initial population (SPEC Table 1: T = 100).
+        Iterations T after the initial population (Table 1: T = 100).
     seeding : {"uniform", "channels"}, default "uniform"
         The initial population: uniform in the box, or IMOPSO's channel-seeded swarm
         (:mod:`.seeding`), so that optimizers can be compared from the same start.
@@ -182,7 +182,7 @@ class Optimizer:
     Both return the *current population* and its sanitised fitness, which feed the
     history (mean fitness, diversity). Each must evaluate exactly ``particles``
     candidates in total. Optional hooks: :meth:`_initial_population` (IMOPSO's chaotic
-    initialisation replaces it) and :meth:`_converged` (a convergence test, SPEC §4.1.6).
+    initialisation replaces it) and :meth:`_converged` (a convergence test, §5.6).
 
     State lives on the instance during a run, so one instance must not run two
     :meth:`minimize` calls concurrently; sequential calls are independent.
@@ -280,7 +280,7 @@ class Optimizer:
         assert self._best_x is not None  # set by the first _evaluate
         x = self._best_x.copy()
         # Re-evaluate at the final penalty: the best-so-far may date from an early
-        # iteration whose dynamic penalty was lower (SPEC §3: reports use the fixed μ).
+        # iteration whose dynamic penalty was lower (docs/model.md: reports use the fixed μ).
         fun = float(self._call_problem(x[None, :], 1.0)[1][0])
         success = bool(np.isfinite(fun))
         if not success:

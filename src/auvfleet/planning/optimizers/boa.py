@@ -1,6 +1,6 @@
-"""Butterfly optimization algorithm (the ``boa`` baseline, SPEC §4).
+"""Butterfly optimization algorithm (the ``boa`` baseline of Sun & Lv 2025 §6.3).
 
-mealpy no longer ships BOA (SPEC §4), so it is written here from the paper.
+mealpy no longer ships BOA, so it is written here from its paper (Arora & Singh 2019).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Real-coded genetic algorithm (the ``ga`` baseline, SPEC §4).
+"""Real-coded genetic algorithm (the ``ga`` baseline of Sun & Lv 2025 §6.3).
 
 One generation: binary tournament selection, simulated binary crossover (SBX), polynomial
 mutation, elitist replacement. The operators are the bounded forms of Deb's NSGA-II code

@@ -1,4 +1,4 @@
-"""Grey wolf optimizer (the ``gwo`` baseline, SPEC §4)."""
+"""Grey wolf optimizer (the ``gwo`` baseline of Sun & Lv 2025 §6.3)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """IMOPSO, the improved multi-objective PSO of Sun & Lv (2025) (the ``imopso`` optimizer).
 
-The paper's central algorithm (§3, SPEC §4.1): an inertia-weight PSO (:class:`~.pso.PSO`)
+The paper's central algorithm (§3): an inertia-weight PSO (:class:`~.pso.PSO`)
 with
 
 1. Chebyshev chaotic initialisation whose order follows the obstacle density (§3.1.1);
@@ -71,7 +71,7 @@ class IMOPSO(PSO):
     differential : bool, default True
         Differential-mutation trials (§3.3.2).
     local_search : bool, default True
-        Local-search trials around gbest (SPEC §4.1.5, Table 1 β0 and α).
+        Local-search trials around gbest (Table 1: β0 and α).
     convergence : bool, default True
         Run the convergence test of §5.6 and report the iteration where it first fires
         (``stop_iteration``, the paper's "iteration count"); off, it never fires and
@@ -134,7 +134,7 @@ class IMOPSO(PSO):
         δ, bound on the variance of the box-normalised positions (§5.6).
     halt : bool, default False
         End the run when the convergence test fires. Off by default so that every
-        algorithm spends the same budget in comparisons (SPEC §4).
+        algorithm spends the same budget in comparisons (docs/decisions.md, "Budget").
     eta : float, default 0.8
         η, learning rate of the channel-score weight adaptation between planning runs
         (§3.1.3, Table 1). The adaptation belongs to the problem's channel scoring (see
@@ -171,7 +171,7 @@ class IMOPSO(PSO):
     **Hybrid perturbation** (:meth:`_after_move`, §3.3). Every particle first makes its
     PSO move (velocities and the absorbing wall as in ``pso``). Then some particles'
     moved positions are replaced by *trial* positions; the roles are disjoint and assigned
-    in this order (**decision**, SPEC §4.1.5 leaves it to the implementer):
+    in this order (**decision**: §3.3 leaves it to the implementer):
 
     - *local search*: the ``local_search_count`` particles with the worst current fitness
       try gbest + a(t)·(ub − lb) ⊙ z/√n, z ~ N(0, I_n), a(t) = β0·e^(−α t/T) — exploitation
@@ -194,17 +194,17 @@ class IMOPSO(PSO):
       mostly tiny and occasionally large, along the particle's offset from gbest.
 
     Trials are clipped to the box and evaluated with everybody else, so an iteration still
-    costs exactly P evaluations. **Greedy acceptance** (SPEC §4.1.5): a particle that took
-    a trial keeps it only if its fitness is strictly better than the fitness of its
-    previous position, both scored at the current penalty (the previous one re-scored from
-    its stored parts, :meth:`~.base.Optimizer._rescore`); otherwise it keeps its previous
-    position and fitness. Its velocity is the PSO velocity computed this iteration either
-    way (**decision**: a trial is a jump of the position, not a change of momentum).
+    costs exactly P evaluations. **Greedy acceptance** (decision, docs/model.md): a particle
+    that took a trial keeps it only if its fitness is strictly better than the fitness of
+    its previous position, both scored at the current penalty (the previous one re-scored
+    from its stored parts, :meth:`~.base.Optimizer._rescore`); otherwise it keeps its
+    previous position and fitness. Its velocity is the PSO velocity computed this iteration
+    either way (**decision**: a trial is a jump of the position, not a change of momentum).
     Personal and global bests are updated from every evaluated trial, as in PSO. Particles
     without a trial move as in PSO, without acceptance test: greedy selection of every
-    particle would turn the swarm into a (1+1) search. Random draws per iteration, in
-    order: r1, r2 (PSO), local-search offsets, differential candidates and partners, Lévy
-    selection and steps — each only when its component is on.
+    particle would turn the swarm into a (1+1) search. Random draws per iteration, in order:
+    r1, r2 (PSO), local-search offsets, differential candidates and partners, Lévy selection
+    and steps — each only when its component is on.
 
     **Convergence test** (:meth:`_converged`, §5.6): after iteration t ≥ K, it fires when
     |f_t − f_(t−K)| < ε·|f_(t−K)| on the best-so-far fitness (or f_t = f_(t−K)), or when

@@ -1,4 +1,4 @@
-"""Particle swarm optimisation with an inertia weight (the ``pso`` baseline, SPEC §4).
+"""Particle swarm optimisation with an inertia weight (the ``pso`` baseline of Sun & Lv 2025 §6.3).
 
 The swarm update of Kennedy & Eberhart (1995) in the inertia form of Shi & Eberhart
 (1998), for every particle i and dimension d::
@@ -6,7 +6,7 @@ The swarm update of Kennedy & Eberhart (1995) in the inertia form of Shi & Eberh
     v ← w·v + c1·r1·(pbest − x) + c2·r2·(gbest − x),   r1, r2 ~ U(0, 1)
     x ← x + v
 
-The class is built for extension by IMOPSO (SPEC §4.1): a subclass replaces
+The class is built for extension by IMOPSO (§3): a subclass replaces
 ``_initial_population`` (chaotic initialisation and boundary injection),
 ``_coefficients`` (the dynamic ω(t), c1(t), c2(t)) and ``_after_move`` (hybrid
 perturbations), and with none of them changed reproduces ``pso`` bit for bit, because the

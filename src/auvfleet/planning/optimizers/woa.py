@@ -1,4 +1,4 @@
-"""Whale optimization algorithm (the ``woa`` baseline, SPEC §4)."""
+"""Whale optimization algorithm (the ``woa`` baseline of Sun & Lv 2025 §6.3)."""
 
 from __future__ import annotations
 
