@@ -1,6 +1,9 @@
-"""Shared fixtures: a small scenario that builds in milliseconds."""
+"""Shared fixtures: a small scenario that builds in milliseconds, and the command line
+run in this process."""
 
 from __future__ import annotations
+
+import subprocess
 
 import pytest
 
@@ -92,6 +95,28 @@ def small_scenario_text() -> str:
 def small_text() -> str:
     """TOML text of the small test scenario."""
     return SMALL_SCENARIO
+
+
+@pytest.fixture
+def cli(capsys):
+    """``cli(*args)`` runs ``auvfleet.cli.main(args)`` in this process and returns a
+    :class:`subprocess.CompletedProcess` (``returncode``, ``stdout``, ``stderr``) like the
+    subprocess helper ``test_cli.auvfleet``, without paying a new interpreter's imports and
+    numba cache loads. argparse's ``SystemExit`` (exit 2 on a bad argument) is its exit
+    status; any other exception propagates and fails the test with its traceback."""
+    from auvfleet.cli import main
+
+    def run(*args) -> subprocess.CompletedProcess:
+        argv = [str(a) for a in args]
+        capsys.readouterr()  # only this command's output
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = 0 if exc.code is None else exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(["auvfleet", *argv], code, out.out, out.err)
+
+    return run
 
 
 @pytest.fixture

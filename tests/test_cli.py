@@ -1,4 +1,7 @@
-"""The command line through its real entry point (a subprocess running ``auvfleet``)."""
+"""The command line: through its real entry point (a subprocess running ``auvfleet``) for a
+few end-to-end runs, and in this process through ``auvfleet.cli.main`` (the ``cli``
+fixture of conftest.py) for the rest, bad arguments above all, so that the inner loop
+does not pay a new interpreter's imports and numba cache loads per case."""
 
 from __future__ import annotations
 
@@ -25,28 +28,28 @@ def test_scenario_default_prints_toml():
     assert 'name = "default"' in res.stdout
 
 
-def test_validate_bad_file_exit_2_no_traceback(tmp_path):
+def test_validate_bad_file_exit_2_no_traceback(tmp_path, cli):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n[domain]\nx = [0.0, 1.0\n', encoding="utf-8")
-    res = auvfleet("scenario", "validate", str(bad))
+    res = cli("scenario", "validate", str(bad))
     assert res.returncode == 2
     assert res.stderr.strip() == "toml: syntax error at line 3 (end of file): Unclosed array"
     assert "Traceback" not in res.stderr
-    missing = auvfleet("scenario", "validate", str(tmp_path / "nowhere.toml"))
+    missing = cli("scenario", "validate", str(tmp_path / "nowhere.toml"))
     assert missing.returncode == 2 and missing.stderr.startswith("FILE: no such file")
 
 
-def test_unknown_command_exit_2():
-    res = auvfleet("scenario", "frobnicate")
+def test_unknown_command_exit_2(cli):
+    res = cli("scenario", "frobnicate")
     assert res.returncode == 2
     assert "Traceback" not in res.stderr
 
 
-def test_env_writes_figures_and_exports(tmp_path, small_scenario_text):
+def test_env_writes_figures_and_exports(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")
     out = tmp_path / "out"
-    res = auvfleet("env", str(scen), "--out", str(out))
+    res = cli("env", str(scen), "--out", str(out))
     assert res.returncode == 0, res.stderr
     names = sorted(p.name for p in out.iterdir())
     assert names == ["currents.png", "environment.json", "environment.npz", "environment.png"]
@@ -87,18 +90,18 @@ def test_env_writes_figures_and_exports(tmp_path, small_scenario_text):
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left
 
 
-def test_env_bad_scenario_writes_nothing(tmp_path, small_scenario_text):
+def test_env_bad_scenario_writes_nothing(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "bad.toml"
     scen.write_text(small_scenario_text.replace("radius = 8.0", "radius = -8.0"), "utf-8")
     out = tmp_path / "out"
-    res = auvfleet("env", str(scen), "--out", str(out))
+    res = cli("env", str(scen), "--out", str(out))
     assert res.returncode == 2
     assert res.stderr.strip() == "cylinders[0].radius: must be > 0 (got -8.0)"
     assert not out.exists()
 
 
-def test_bad_seed_exit_2(tmp_path):
-    res = auvfleet("env", "--seed", "-3", "--out", str(tmp_path))
+def test_bad_seed_exit_2(tmp_path, cli):
+    res = cli("env", "--seed", "-3", "--out", str(tmp_path))
     assert res.returncode == 2 and "--seed" in res.stderr
 
 
@@ -207,12 +210,13 @@ def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text)
     assert {"plan_top.png", "plan_3d.png", "convergence.png"} <= names
 
 
-def test_plan_same_seed_same_plan(tmp_path, small_scenario_text):
+def test_plan_same_seed_same_plan(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")
     docs = []
-    for run in ("one", "two"):
-        auvfleet(
+    # Once in a new process, once in this one (which has planned before): the same plan.
+    for run, command in (("one", auvfleet), ("two", cli)):
+        command(
             "plan",
             str(scen),
             "--algorithm",
@@ -242,20 +246,22 @@ def test_plan_same_seed_same_plan(tmp_path, small_scenario_text):
         (["--particles", "0"], "--particles"),
     ],
 )
-def test_plan_bad_arguments_exit_2(tmp_path, args, message):
-    res = auvfleet("plan", "--algorithm", "pso", *args, "--out", str(tmp_path / "x"))
+def test_plan_bad_arguments_exit_2(tmp_path, args, message, small_scenario_text, cli):
+    # The small scene rather than the default one: the arguments are checked the same
+    # way for any scenario, and the small one builds in milliseconds.
+    scen = tmp_path / "small.toml"
+    scen.write_text(small_scenario_text, encoding="utf-8")
+    res = cli("plan", str(scen), "--algorithm", "pso", *args, "--out", str(tmp_path / "x"))
     assert res.returncode == 2
     assert message in res.stderr
     assert "Traceback" not in res.stderr
 
 
-def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text):
+def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")
     out = tmp_path / "iq"
-    res = auvfleet(
-        "init-quality", str(scen), "--particles", "40", "--seeds", "2", "--out", str(out)
-    )
+    res = cli("init-quality", str(scen), "--particles", "40", "--seeds", "2", "--out", str(out))
     assert res.returncode == 0, res.stderr
     doc = json.loads((out / "init_quality.json").read_text())
     methods = [row["method"] for row in doc["rows"]]
@@ -268,14 +274,16 @@ def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text):
     assert (out / "init_scatter.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_run_that_does_not_reach_its_goals_exits_3_with_the_reason(tmp_path, small_scenario_text):
+def test_run_that_does_not_reach_its_goals_exits_3_with_the_reason(
+    tmp_path, small_scenario_text, cli
+):
     scen = tmp_path / "short.toml"
     # Planned without the flyability limits: the cramped small scene has no flyable plan
     # at this budget, and this test is about the mission's verdict.
     extra = "\n[mission]\nmax_duration = 5.0\n\n[planner]\nenforce_flyability = false\n"
     scen.write_text(small_scenario_text + extra, encoding="utf-8")
     out = tmp_path / "run"
-    res = auvfleet(
+    res = cli(
         "run", str(scen), "--particles", "20", "--iterations", "20", "--no-figures",
         "--out", str(out),
     )  # fmt: skip

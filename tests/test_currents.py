@@ -256,7 +256,7 @@ def test_navier_stokes_layers_get_their_vortices_and_backgrounds(ns_field):
         return d(v, 1)[2:-2, :] - d(u, 0)[:, 2:-2]
 
     # Layers 1 and 2 hold the +40 vortex, layer 0 the −30 one; the background adds no
-    # vorticity, and the periodic square removes each layer's mean Γ/side² (SPEC §1.6).
+    # vorticity, and the periodic square removes each layer's mean Γ/side² (§2.3 of the paper).
     plus = lamb_oseen_vorticity(gx, gy, 0.0, (60.0, 50.0), 40.0, 15.0, 0.5) - 40.0 / side**2
     minus = lamb_oseen_vorticity(gx, gy, 0.0, (110.0, 90.0), -30.0, 12.0, 0.5) + 30.0 / side**2
     for layer, expected in enumerate((minus, plus, plus)):

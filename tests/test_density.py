@@ -1,4 +1,4 @@
-"""Obstacle density ρ_obs (SPEC §1.7): occupancy discs and moving-sphere cross-sections."""
+"""Obstacle density ρ_obs (docs/model.md): occupancy discs and moving-sphere cross-sections."""
 
 from __future__ import annotations
 

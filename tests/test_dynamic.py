@@ -1,4 +1,4 @@
-"""Moving obstacles: the Newtonian model of SPEC §1.5, its clamps and waypoint cycling."""
+"""Moving obstacles: the Newtonian model of §2.2.2 of the paper, its clamps, waypoint cycling."""
 
 from __future__ import annotations
 

@@ -170,19 +170,19 @@ def test_geo_scenario_loads_terrain_current_and_geo_points(tmp_path):
         (('file = "current.nc"', 'file = "island.nc"'), "current.file: "),
     ],
 )
-def test_bad_geo_input_is_exit_2_with_its_field(tmp_path, change, message):
+def test_bad_geo_input_is_exit_2_with_its_field(tmp_path, change, message, cli):
     path = geo_scene(tmp_path)
     text = path.read_text("utf-8")
     old, new = change
     assert old in text
     path.write_text(text.replace(old, new, 1), "utf-8")
-    res = auvfleet("scenario", "validate", str(path))
+    res = cli("scenario", "validate", str(path))
     assert res.returncode == 2, res.stdout
     assert "Traceback" not in res.stderr
     assert any(line.startswith(message) for line in res.stderr.splitlines()), res.stderr
 
 
-def test_a_start_on_land_or_outside_the_domain_names_its_field(tmp_path):
+def test_a_start_on_land_or_outside_the_domain_names_its_field(tmp_path, cli):
     frame = _frame()
     lat, lon = frame.to_geodetic(*ISLAND[:2])
     far_lat, far_lon = frame.to_geodetic(2500.0, 100.0)
@@ -197,7 +197,7 @@ name = "away"
 start = [100.0, 100.0, 30.0]
 goal_geo = [{float(far_lat):.8f}, {float(far_lon):.8f}, 10.0]
 """
-    res = auvfleet("scenario", "validate", str(geo_scene(tmp_path, auvs=auvs)))
+    res = cli("scenario", "validate", str(geo_scene(tmp_path, auvs=auvs)))
     assert res.returncode == 2
     lines = res.stderr.splitlines()
     assert any(line.startswith("auvs[0].start_geo: on land") for line in lines), lines
@@ -206,11 +206,11 @@ goal_geo = [{float(far_lat):.8f}, {float(far_lon):.8f}, 10.0]
     ), lines
 
 
-def test_a_bathymetry_file_that_does_not_cover_the_domain_is_exit_2(tmp_path):
+def test_a_bathymetry_file_that_does_not_cover_the_domain_is_exit_2(tmp_path, cli):
     path = geo_scene(tmp_path)
     text = path.read_text("utf-8").replace("x = [0.0, 2000.0]", "x = [0.0, 9000.0]")
     path.write_text(text, "utf-8")
-    res = auvfleet("plan", str(path), "--out", str(tmp_path / "out"))
+    res = cli("plan", str(path), "--out", str(tmp_path / "out"))
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert res.stderr.startswith("terrain.file: ") and "does not cover the domain" in res.stderr
     assert not (tmp_path / "out" / "plan.json").exists()
@@ -224,11 +224,9 @@ def _csv(path: Path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
-def test_plan_of_a_geo_scenario_writes_geo_columns_geojson_and_vehicle_files(tmp_path):
+def test_plan_of_a_geo_scenario_writes_geo_columns_geojson_and_vehicle_files(tmp_path, cli):
     out = tmp_path / "out"
-    res = auvfleet(
-        "plan", str(geo_scene(tmp_path)), "--seed", "1", "--out", str(out), "--no-figures"
-    )
+    res = cli("plan", str(geo_scene(tmp_path)), "--seed", "1", "--out", str(out), "--no-figures")
     assert res.returncode == 0, res.stderr
     plan = json.loads((out / "plan.json").read_text("utf-8"))
     assert plan["feasible"] and plan["geo"] == {"origin": list(ORIGIN), "z_surface": SURFACE}
@@ -281,11 +279,13 @@ def _max_distance_to_polyline(points: np.ndarray, line: np.ndarray) -> float:
     return float(np.linalg.norm(points[:, None] - q, axis=-1).min(axis=1).max())
 
 
-def test_a_scenario_without_geo_writes_only_moos_files_and_says_why(tmp_path, small_scenario_text):
+def test_a_scenario_without_geo_writes_only_moos_files_and_says_why(
+    tmp_path, small_scenario_text, cli
+):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, "utf-8")
     out = tmp_path / "out"
-    res = auvfleet(
+    res = cli(
         "plan", str(scen), "--seed", "0", "--out", str(out), "--no-figures",
         "--particles", "20", "--iterations", "10",
     )  # fmt: skip
@@ -300,11 +300,11 @@ def test_a_scenario_without_geo_writes_only_moos_files_and_says_why(tmp_path, sm
         assert sorted(p.suffix for p in (out / "vehicles").iterdir()) == [".bhv", ".bhv"]
 
 
-def test_export_of_a_folder_without_plan_is_exit_2(tmp_path):
-    res = auvfleet("export", str(tmp_path))
+def test_export_of_a_folder_without_plan_is_exit_2(tmp_path, cli):
+    res = cli("export", str(tmp_path))
     assert res.returncode == 2 and "no plan.json or result.json" in res.stderr
     (tmp_path / "plan.json").write_text("{not json", "utf-8")
-    res = auvfleet("export", str(tmp_path))
+    res = cli("export", str(tmp_path))
     assert res.returncode == 2 and res.stderr.startswith(str(tmp_path / "plan.json"))
 
 

@@ -1,4 +1,4 @@
-"""Tests of IMOPSO and its chaotic primitives (SPEC §4.1; Sun & Lv 2025, §3.1–§3.3, §5.6).
+"""Tests of IMOPSO and its chaotic primitives (Sun & Lv 2025 §3; Sun & Lv 2025, §3.1–§3.3, §5.6).
 
 Each component is tested for the property the paper gives it: the Chebyshev map stays in
 [−1, 1]; its order follows the density; pre-iteration removes the transient (the
@@ -73,7 +73,7 @@ class ChannelProblem(DensityProblem):
 
 
 class PenalisedSphere:
-    """Sphere + μ(t)·(distance outside [−1, 1]^n), in parts, μ(t) = 1 + 9t (SPEC §3)."""
+    """Sphere + μ(t)·(distance outside [−1, 1]^n), in parts, μ(t) = 1 + 9t (§5.2 of the paper)."""
 
     def __init__(self, n_var=5):
         self.n_var = n_var

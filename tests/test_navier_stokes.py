@@ -115,7 +115,7 @@ def test_snapshot_times_are_exact_multiples_and_end_at_t_end():
 
 def test_solver_reproduces_lamb_oseen_decay():
     # One vortex, no background: the Lamb–Oseen vortex is an exact solution of 2-D NS.
-    # Box effects (SPEC §1.6, "periodic images aside"): the periodic square removes the mean
+    # Box effects (§2.3 of the paper, "periodic images aside"): the periodic square removes the mean
     # vorticity Γ/L², i.e. adds a uniform −Γ/L², which changes u_θ by −Γr/(2L²). Relative to
     # Γ/(2πr) that is πr²/L², 1.1 % at r = 3a for L = 1536 m and 0.54 % in L2 over r ≤ 3a.
     # The images themselves only enter at O((r/L)⁴), ~1e-5. Spacing 4 m against a core of
@@ -139,7 +139,7 @@ def test_solver_reproduces_lamb_oseen_decay():
         return np.linalg.norm((field - exact)[region]) / np.linalg.norm(exact[region])
 
     error = rel_l2(solved)
-    assert error <= 0.01  # the brief asks ≤ 2 %, the SPEC ≲ 1 %; measured 0.54 %
+    assert error <= 0.01  # the issue asked ≤ 2 %, this test ≤ 1 %; measured 0.54 %
     # A solver that did not diffuse would sit at the t = 0 profile, 36 % away.
     assert error < 0.05 * rel_l2(frozen)
     # With the removed mean vorticity added back analytically, only O(1e-5) is left: the

@@ -1,4 +1,4 @@
-"""Contract and quality tests of the optimizers (SPEC §4).
+"""Contract and quality tests of the optimizers (Sun & Lv 2025 §6.3).
 
 The contract tests run over every registered optimizer (``available()``), so an optimizer
 added later is covered without editing this file. The quality tests hold each baseline to

@@ -1,5 +1,5 @@
-"""Path model and objectives (SPEC §2–§3): hand-computed values on small paths, and the
-fused kernels against the plain-numpy reference."""
+"""Path model and objectives (docs/model.md, §5.2 of the paper): hand-computed values on
+small paths, and the fused kernels against the plain-numpy reference."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Prediction–correction (SPEC §4.1 item 3, §5.3): ARIMA forecasts, blends, collision odds."""
+"""Prediction–correction (§3.1.3, §5.3): ARIMA forecasts, blends, collision odds."""
 
 from __future__ import annotations
 

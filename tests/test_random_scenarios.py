@@ -171,13 +171,13 @@ def test_a_scene_of_each_kind_builds_and_plans(kind, tmp_path):
     assert np.isfinite(result.metrics["path_length"])
 
 
-def test_cli_random_then_validate(tmp_path):
+def test_cli_random_then_validate(tmp_path, cli):
     out = tmp_path / "D"
-    res = auvfleet("scenario", "random", "--seed", "3", "--kind", "islands", "--out", str(out))
+    res = cli("scenario", "random", "--seed", "3", "--kind", "islands", "--out", str(out))
     assert res.returncode == 0, res.stderr
     assert f"wrote          {out / 'scenario.toml'}" in res.stdout
     assert sorted(p.name for p in out.iterdir()) == ["scenario.toml", "terrain.npy"]
-    check = auvfleet("scenario", "validate", str(out / "scenario.toml"))
+    check = cli("scenario", "validate", str(out / "scenario.toml"))
     assert check.returncode == 0, check.stderr
     assert check.stdout.strip() == "ok"
     scene = random_scenario(3, "islands")
@@ -204,9 +204,9 @@ def test_cli_real_netcdf_is_the_same_bytes_in_another_process(tmp_path):
         (["--seed", "1", "--kind", "real", "--size", "3000"], "--size"),
     ],
 )
-def test_cli_bad_arguments_exit_2_naming_the_option(tmp_path, args, option):
+def test_cli_bad_arguments_exit_2_naming_the_option(tmp_path, args, option, cli):
     out = tmp_path / "never"
-    res = auvfleet("scenario", "random", *args, "--out", str(out))
+    res = cli("scenario", "random", *args, "--out", str(out))
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"{option}: "), res.stderr

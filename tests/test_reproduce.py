@@ -49,14 +49,19 @@ def scenario_file(tmp_path_factory, small_scenario_text) -> Path:
     return path
 
 
+# The four planning experiments take seconds at this budget; the dynamic one flies a
+# mission per algorithm and seed (DWA steps), and `all` with figures flies the median
+# ones again for their figures: tens of seconds on two quiet cores, minutes under load,
+# so the tests that need the missions or the report of `all` are marked slow.
+PLANNING_EXPERIMENTS = EXPERIMENTS[:-1]
+
+
 @pytest.fixture(scope="module")
-def reproduced(tmp_path_factory, scenario_file):
-    """Each experiment on its own (one worker, no figures), then `all` in the same folder,
-    which must find every task stored and only draw the figures (two workers) and write
-    the report."""
-    out = tmp_path_factory.mktemp("reproduction")
-    logs = {}
-    for name in EXPERIMENTS:
+def swept(tmp_path_factory, scenario_file) -> Path:
+    """The planning experiments, each on its own (one worker, no figures), in one folder:
+    the reference tables and tasks of the tests below that need no mission."""
+    out = tmp_path_factory.mktemp("swept")
+    for name in PLANNING_EXPERIMENTS:
         code = main(
             [
                 "reproduce",
@@ -73,6 +78,35 @@ def reproduced(tmp_path_factory, scenario_file):
             ]
         )
         assert code == 0, name
+    return out
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory, scenario_file, swept):
+    """Each experiment on its own (one worker, no figures: the planning ones are those of
+    ``swept``, copied), then `all` in the same folder, which must find every task stored
+    and only draw the figures (two workers) and write the report."""
+    out = tmp_path_factory.mktemp("reproduction")
+    shutil.copytree(swept, out, dirs_exist_ok=True)
+    logs = {}
+    for name in EXPERIMENTS:
+        if name not in PLANNING_EXPERIMENTS:
+            code = main(
+                [
+                    "reproduce",
+                    name,
+                    str(scenario_file),
+                    "--seeds",
+                    str(SEEDS),
+                    *BUDGET,
+                    "--workers",
+                    "1",
+                    "--no-figures",
+                    "--out",
+                    str(out),
+                ]
+            )
+            assert code == 0, name
         logs[name] = sorted(p.name for p in out.glob("*.csv"))
     code = main(
         [
@@ -91,6 +125,7 @@ def reproduced(tmp_path_factory, scenario_file):
     return out, code, logs
 
 
+@pytest.mark.slow
 def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, scenario_file):
     out, code, _ = reproduced
     assert code == 0
@@ -107,6 +142,7 @@ def test_all_reuses_every_stored_task_and_writes_the_report(reproduced, scenario
     assert md.count("**What it found.**") == len(EXPERIMENTS)
 
 
+@pytest.mark.slow
 def test_report_html_is_self_contained_with_every_figure(reproduced):
     out, _, _ = reproduced
     page = (out / "report.html").read_text()
@@ -120,6 +156,7 @@ def test_report_html_is_self_contained_with_every_figure(reproduced):
         assert (out / file).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # the numbers of two experiments in the report of `all`
 def test_tables_sit_beside_the_papers_numbers(reproduced):
     out, _, _ = reproduced
     md = (out / "report.md").read_text()
@@ -130,8 +167,8 @@ def test_tables_sit_beside_the_papers_numbers(reproduced):
     assert rows["woa"]["paper_total_fitness"] == "nan"  # not in the paper
 
 
-def test_the_equal_start_table_has_every_baseline_from_imopsos_swarm(reproduced):
-    out, _, _ = reproduced
+def test_the_equal_start_table_has_every_baseline_from_imopsos_swarm(swept):
+    out = swept  # its report.md is the comparison's, the last experiment run there
     published = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
     equal = {r["algorithm"]: r for r in _read(out / "comparison_equal_start.csv")}
     assert list(_read(out / "comparison.csv")[0]) == list(
@@ -152,8 +189,8 @@ def test_the_equal_start_table_has_every_baseline_from_imopsos_swarm(reproduced)
     assert "same start" in (out / "report.md").read_text("utf-8")
 
 
-def test_comparison_table_summarises_its_runs(reproduced):
-    out, _, _ = reproduced
+def test_comparison_table_summarises_its_runs(swept):
+    out = swept
     runs = _read(out / "comparison_runs.csv")
     table = {r["algorithm"]: r for r in _read(out / "comparison.csv")}
     assert list(table) == ALGORITHMS
@@ -173,8 +210,8 @@ def test_comparison_table_summarises_its_runs(reproduced):
             assert float(p) == pytest.approx(stats.wilcoxon(j, ref).pvalue)
 
 
-def test_sensitivity_holds_each_coefficient_at_the_papers_values(reproduced):
-    out, _, _ = reproduced
+def test_sensitivity_holds_each_coefficient_at_the_papers_values(swept):
+    out = swept
     rows = _read(out / "sensitivity.csv")
     assert [(r["parameter"], float(r["value"])) for r in rows] == [
         ("c1", 1.0), ("c1", 2.0), ("c1", 3.0),
@@ -189,8 +226,8 @@ def test_sensitivity_holds_each_coefficient_at_the_papers_values(reproduced):
     assert len(set(c1.values())) == 3
 
 
-def test_convergence_bands_are_best_so_far(reproduced):
-    out, _, _ = reproduced
+def test_convergence_bands_are_best_so_far(swept):
+    out = swept
     for name, key in (("ablation_curves", "variant"), ("comparison_curves", "algorithm")):
         rows = _read(out / f"{name}.csv")
         for label in {r[key] for r in rows}:
@@ -202,6 +239,7 @@ def test_convergence_bands_are_best_so_far(reproduced):
             assert np.all(np.array(lo) <= np.array(med)) and np.all(np.array(med) <= hi)
 
 
+@pytest.mark.slow
 def test_dynamic_missions_never_count_a_collision_as_success(reproduced):
     out, _, _ = reproduced
     runs = _read(out / "dynamic_runs.csv")
@@ -216,13 +254,13 @@ def test_dynamic_missions_never_count_a_collision_as_success(reproduced):
         assert float(table[a]["success_share"]) == np.mean([r["success"] == "true" for r in mine])
 
 
-def test_init_measures_are_those_of_imopsos_own_initial_swarms(reproduced, scenario_file):
+def test_init_measures_are_those_of_imopsos_own_initial_swarms(swept, scenario_file):
     from auvfleet.environment.build import build_environment
     from auvfleet.planning.init_quality import METHODS, initial_populations, quality_measures
     from auvfleet.planning.problem import problem_from_scenario
     from auvfleet.scenario import load_scenario
 
-    out, _, _ = reproduced
+    out = swept
     rows = {r["method"]: r for r in _read(out / "init.csv")}
     assert list(rows) == list(METHODS)
     runs = [r for r in _read(out / "init_runs.csv") if r["seed"] == "1"]
@@ -271,16 +309,16 @@ CSVS = (
 )
 
 
-def test_two_workers_give_byte_identical_csv(reproduced, scenario_file, tmp_path):
-    out, _, _ = reproduced
+def test_two_workers_give_byte_identical_csv(swept, scenario_file, tmp_path):
+    out = swept
     assert _comparison(tmp_path, scenario_file, "--workers", "2") == 0
     for name in CSVS:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
-def test_dask_local_cluster_gives_byte_identical_csv(reproduced, scenario_file, tmp_path):
+def test_dask_local_cluster_gives_byte_identical_csv(swept, scenario_file, tmp_path):
     distributed = pytest.importorskip("distributed")
-    out, _, _ = reproduced
+    out = swept
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
@@ -316,8 +354,8 @@ def _snapshot(tasks: Path) -> dict[str, tuple[int, bytes]]:
     return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in tasks.glob("*.json")}
 
 
-def test_killed_sweep_resumes_without_recomputing(reproduced, scenario_file, tmp_path, capsys):
-    ref, _, _ = reproduced
+def test_killed_sweep_resumes_without_recomputing(swept, scenario_file, tmp_path, capsys):
+    ref = swept
     tasks = tmp_path / "tasks"
     proc = _start(scenario_file, tmp_path, workers=1)
     _wait_for_tasks(proc, tasks, 2)
@@ -356,8 +394,8 @@ def test_sigterm_stops_the_worker_pool_and_the_sweep_resumes(scenario_file, tmp_
     assert code == 0 and f"{stored} reused" in out
 
 
-def test_corrupt_and_partial_task_files_are_redone(reproduced, scenario_file, tmp_path, capsys):
-    ref, _, _ = reproduced
+def test_corrupt_and_partial_task_files_are_redone(swept, scenario_file, tmp_path, capsys):
+    ref = swept
     shutil.copytree(ref / "tasks", tmp_path / "tasks")
     files = sorted((tmp_path / "tasks").glob("plan-g*.json"))  # GA and GWO runs
     text = files[0].read_text()
@@ -462,6 +500,7 @@ def test_a_failing_task_is_reported_not_stored_and_run_again(
     assert code == 0 and "1 tasks computed, 2 reused" in out
 
 
+@pytest.mark.slow
 def test_plans_taken_from_stored_missions_equal_planned_ones(
     reproduced, scenario_file, tmp_path, capsys
 ):

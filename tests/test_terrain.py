@@ -1,4 +1,4 @@
-"""Terrain: bilinear height queries and the procedural model of SPEC §1.1–§1.3."""
+"""Terrain: bilinear height queries and the procedural model of Sun & Lv 2025 §2.1."""
 
 from __future__ import annotations
 
