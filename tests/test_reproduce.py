@@ -62,23 +62,14 @@ def swept(tmp_path_factory, scenario_file) -> Path:
     the reference tables and tasks of the tests below that need no mission."""
     out = tmp_path_factory.mktemp("swept")
     for name in PLANNING_EXPERIMENTS:
-        code = main(
-            [
-                "reproduce",
-                name,
-                str(scenario_file),
-                "--seeds",
-                str(SEEDS),
-                *BUDGET,
-                "--workers",
-                "1",
-                "--no-figures",
-                "--out",
-                str(out),
-            ]
-        )
-        assert code == 0, name
+        assert _reproduce_alone(name, scenario_file, out) == 0, name
     return out
+
+
+def _reproduce_alone(name: str, scenario_file, out: Path) -> int:
+    """``auvfleet reproduce NAME`` on one worker without figures, into ``out``."""
+    argv = ["reproduce", name, str(scenario_file), "--seeds", str(SEEDS), *BUDGET]
+    return main([*argv, "--workers", "1", "--no-figures", "--out", str(out)])
 
 
 @pytest.fixture(scope="module")
@@ -91,22 +82,7 @@ def reproduced(tmp_path_factory, scenario_file, swept):
     logs = {}
     for name in EXPERIMENTS:
         if name not in PLANNING_EXPERIMENTS:
-            code = main(
-                [
-                    "reproduce",
-                    name,
-                    str(scenario_file),
-                    "--seeds",
-                    str(SEEDS),
-                    *BUDGET,
-                    "--workers",
-                    "1",
-                    "--no-figures",
-                    "--out",
-                    str(out),
-                ]
-            )
-            assert code == 0, name
+            assert _reproduce_alone(name, scenario_file, out) == 0, name
         logs[name] = sorted(p.name for p in out.glob("*.csv"))
     code = main(
         [
