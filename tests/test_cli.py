@@ -246,15 +246,18 @@ def test_plan_same_seed_same_plan(tmp_path, small_scenario_text, cli):
         (["--particles", "0"], "--particles"),
     ],
 )
-def test_plan_bad_arguments_exit_2(tmp_path, args, message, small_scenario_text, cli):
+@pytest.mark.parametrize("command", ["plan", "run"])
+def test_plan_bad_arguments_exit_2(tmp_path, args, message, small_scenario_text, cli, command):
     # The small scene rather than the default one: the arguments are checked the same
     # way for any scenario, and the small one builds in milliseconds.
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")
-    res = cli("plan", str(scen), "--algorithm", "pso", *args, "--out", str(tmp_path / "x"))
+    res = cli(command, str(scen), "--algorithm", "pso", *args, "--out", str(tmp_path / "x"))
     assert res.returncode == 2
     assert message in res.stderr
     assert "Traceback" not in res.stderr
+    # Checked before anything is written: no output folder is left behind.
+    assert not (tmp_path / "x").exists()
 
 
 def test_init_quality_writes_numbers_and_figure(tmp_path, small_scenario_text, cli):

@@ -460,13 +460,13 @@ def _cmd_env(args) -> int:
     return EXIT_OK
 
 
-def _plan(args, loaded: LoadedScenario, env, out: Path):
-    """Plan the scenario's fleet as ``args`` say and write the plan's files."""
-    from auvfleet.io.plan_export import write_paths_csv, write_plan_json
-    from auvfleet.planning.optimizers import available
-    from auvfleet.planning.plan import plan_fleet
+def _planner_choice(args, scenario) -> tuple[str, dict]:
+    """The algorithm and parameter overrides ``args`` ask for, checked before any output
+    is written: an unknown algorithm, parameter or value is a usage error (exit 2) that
+    leaves no folder behind."""
+    from auvfleet.planning.optimizers import available, get_optimizer
+    from auvfleet.planning.plan import resolve_params
 
-    scenario = loaded.scenario
     algorithm = args.algorithm or scenario.planner.algorithm
     if algorithm not in available():
         raise UsageError(
@@ -476,6 +476,20 @@ def _plan(args, loaded: LoadedScenario, env, out: Path):
     for key in ("particles", "iterations"):
         if getattr(args, key) is not None:
             params[key] = getattr(args, key)
+    try:  # the optimizer checks its values when it is made
+        get_optimizer(algorithm, **resolve_params(scenario, algorithm, params))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return algorithm, params
+
+
+def _plan(args, loaded: LoadedScenario, env, out: Path):
+    """Plan the scenario's fleet as ``args`` say and write the plan's files."""
+    from auvfleet.io.plan_export import write_paths_csv, write_plan_json
+    from auvfleet.planning.plan import plan_fleet
+
+    scenario = loaded.scenario
+    algorithm, params = _planner_choice(args, scenario)
     try:
         result = plan_fleet(
             scenario,
@@ -504,6 +518,7 @@ def _cmd_plan(args) -> int:
     from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
+    _planner_choice(args, loaded.scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
     result, _, written, plan_doc = _plan(args, loaded, env, out)
@@ -679,6 +694,7 @@ def _cmd_run(args) -> int:
     wall0 = time.perf_counter()
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
+    _planner_choice(args, scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
