@@ -12,13 +12,15 @@ from auvfleet.planning.channels import problem_channels
 from auvfleet.planning.init_quality import (
     MEASURES,
     METHODS,
-    boundary_count,
     compare_initialisations,
     density_ratio,
     initial_populations,
     quality_measures,
 )
+from auvfleet.planning.optimizers import optimizer_parameters
+from auvfleet.planning.optimizers.seeding import channel_seeded_population, injected_count
 from auvfleet.planning.problem import problem_from_scenario
+from auvfleet.planning.terrain_routes import route_knots
 from auvfleet.scenario.load import parse_scenario
 from auvfleet.viz.init_figures import plot_init_scatter
 
@@ -124,8 +126,9 @@ def test_cpb_replaces_the_last_particles_by_vertices_and_channel_particles(scene
     _, _, problem = scene
     ratio = density_ratio(problem)
     assert 0.0 < ratio <= 1.0
-    n_b = boundary_count(50, ratio, n_base=2, k_boundary=20.0)
-    assert n_b == 2 + round(20.0 * ratio) and n_b > 2
+    n_b = injected_count(problem, 50, n_base=2, k_boundary=20.0)
+    routed = problem.routed_share > 0.0  # terrain routes: a quarter of the swarm at least
+    assert n_b == max(2 + round(20.0 * ratio), 2 + round(12.5) if routed else 0) and n_b > 2
     pops = initial_populations(problem, 50, np.random.default_rng(9), k_boundary=20.0)
     cpb, pre = pops["cpb"], pops["chebyshev+pre"]
     head = 50 - n_b
@@ -136,8 +139,25 @@ def test_cpb_replaces_the_last_particles_by_vertices_and_channel_particles(scene
     np.testing.assert_array_equal(cpb[head], problem.lower)
     np.testing.assert_array_equal(cpb[head + 1], problem.upper)
     ch = problem_channels(problem)
-    knots = problem.knots(cpb[head + 2 :])
-    assert np.all(np.min(ch.distance_to_critical(knots[..., :2]), axis=2) < 1e-6)
+    knots = problem.knots(cpb[head + 2 :])  # (count, M, D, 3)
+    through = np.min(ch.distance_to_critical(knots[..., :2]), axis=2) < 1e-6  # (count, M)
+    # Every other particle keeps the channels for AUVs that have a terrain route too,
+    # the others follow the route (FleetPathProblem.boundary_candidates); AUVs without
+    # a route go through a channel in every particle.
+    routed = np.array([r is not None for r in problem.terrain_routes.routes])
+    assert np.all(through[:, ~routed])
+    assert np.all(through[1::2, routed])
+    for m in np.flatnonzero(routed):
+        base = route_knots(
+            problem.terrain_routes,
+            problem.settings,
+            int(m),
+            knots.shape[2],
+            float(problem.env.bounds[2, 1]),
+        )
+        # Jittered by at most a quarter cell across and 2 m in depth (before the
+        # progress ordering, which keeps a route's knots in order).
+        assert np.all(np.abs(knots[0::2, m, :, 2] - base[None, :, 2]) <= 2.0 + 1e-9)
 
 
 def test_chebyshev_covers_the_bounds_more_than_uniform(scene):
@@ -165,7 +185,7 @@ def test_chebyshev_covers_the_bounds_more_than_uniform(scene):
 def test_scatter_figure_writes_a_png_with_one_panel_per_method(scene, tmp_path):
     scenario, env, problem = scene
     pops = initial_populations(problem, 30, np.random.default_rng(0), k_boundary=20.0)
-    n_b = boundary_count(30, density_ratio(problem), k_boundary=20.0)
+    n_b = injected_count(problem, 30, k_boundary=20.0)
     before = len(_pylab_helpers.Gcf.get_all_fig_managers())
     info = plot_init_scatter(
         env,
@@ -187,3 +207,22 @@ def test_scatter_figure_writes_a_png_with_one_panel_per_method(scene, tmp_path):
     assert info.measures["cpb"] == pytest.approx(
         quality_measures(pops["cpb"], problem.lower, problem.upper, n_auvs=problem.n_auvs)
     )
+
+
+def test_cpb_is_imopsos_own_initial_swarm_with_its_defaults(scene):
+    # `auvfleet init-quality` measures what IMOPSO starts from: its parameters, not others.
+    _, _, problem = scene
+    imopso = optimizer_parameters("imopso")
+    cpb = initial_populations(problem, 40, np.random.default_rng(3), methods=("cpb",))["cpb"]
+    rng = np.random.default_rng(3).spawn(len(METHODS))[METHODS.index("chebyshev+pre")]
+    own = channel_seeded_population(
+        problem,
+        40,
+        problem.lower,
+        problem.upper,
+        rng,
+        pre_iterations=imopso["pre_iterations"],
+        n_base=imopso["n_base"],
+        k_boundary=imopso["k_boundary"],
+    )
+    np.testing.assert_array_equal(cpb, own)

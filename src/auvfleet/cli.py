@@ -631,10 +631,11 @@ def _cmd_init_quality(args) -> int:
     from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
     from auvfleet.planning.init_quality import (
         MEASURES,
-        boundary_count,
         compare_initialisations,
         initial_populations,
     )
+    from auvfleet.planning.optimizers import optimizer_parameters
+    from auvfleet.planning.optimizers.seeding import injected_count
     from auvfleet.planning.problem import problem_from_scenario
 
     loaded = load_scenario(args.scenario)
@@ -659,7 +660,8 @@ def _cmd_init_quality(args) -> int:
         from auvfleet.viz.init_figures import plot_init_scatter
 
         pops = initial_populations(problem, n, np.random.default_rng(0))
-        k = boundary_count(n, problem.density_ratio)
+        imopso = optimizer_parameters("imopso")
+        k = injected_count(problem, n, imopso["n_base"], imopso["k_boundary"])
         plot_init_scatter(
             env,
             scenario,

@@ -12,10 +12,12 @@ This module draws the four populations the issue names and computes three measur
 ``chebyshev+pre``
     The same after M_pre discarded iterates (§3.1.2).
 ``cpb``
-    Chebyshev + pre-iteration + boundary injection (§3.1.3): the last N_boundary =
-    N_base + round(k·ρ_obs/ρ_max) particles are replaced by N_base bound-vertex particles
-    and channel-routed particles (:func:`auvfleet.planning.channels.channel_particles`),
-    exactly as the ``imopso`` optimizer does (same defaults: M_pre = 50, N_base = 2, k = 8).
+    Chebyshev + pre-iteration + boundary injection (§3.1.3): IMOPSO's own initial swarm
+    (:func:`auvfleet.planning.optimizers.seeding.channel_seeded_population`, with its
+    defaults M_pre = 50, N_base = 2, k = 40 unless given): the last N_boundary particles
+    (:func:`~auvfleet.planning.optimizers.seeding.injected_count`) are replaced by N_base
+    bound-vertex particles and particles routed through the critical channels or along
+    the terrain routes.
 
 Measures (:func:`quality_measures`), all on positions normalised to the unit box
 u = (x − lb)/(ub − lb):
@@ -54,13 +56,13 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 from scipy.stats import qmc
 
-from auvfleet.planning.channels import DEFAULT_WEIGHTS, channel_particles
-from auvfleet.planning.chaos import bound_vertex_particles, chaos_order, chebyshev_population
+from auvfleet.planning.chaos import chaos_order, chebyshev_population
+from auvfleet.planning.optimizers import optimizer_parameters
+from auvfleet.planning.optimizers.seeding import channel_seeded_population
 
 __all__ = [
     "MEASURES",
     "METHODS",
-    "boundary_count",
     "compare_initialisations",
     "density_ratio",
     "initial_populations",
@@ -97,24 +99,15 @@ def density_ratio(problem: Any, density_max: float | None = None) -> float:
     return float(np.clip(float(ratio), 0.0, 1.0))
 
 
-def boundary_count(n_particles: int, ratio: float, n_base: int = 2, k_boundary: float = 8.0) -> int:
-    """N_boundary = min(P, N_base + round(k·ρ_obs/ρ_max)) (paper §3.1.3), as ``imopso``.
-
-    In the ``cpb`` population the *last* N_boundary rows are the injected particles.
-    """
-    return min(int(n_particles), int(n_base) + round(float(k_boundary) * float(ratio)))
-
-
 def initial_populations(
     problem: Any,
     n_particles: int,
     rng: np.random.Generator,
     *,
     methods: Sequence[str] = METHODS,
-    pre_iterations: int = 50,
-    n_base: int = 2,
-    k_boundary: float = 8.0,
-    weights: Sequence[float] = DEFAULT_WEIGHTS,
+    pre_iterations: int | None = None,
+    n_base: int | None = None,
+    k_boundary: float | None = None,
     density_max: float | None = None,
 ) -> dict[str, NDArray[np.float64]]:
     """The initial populations of the four methods (paper §3.1, §6 Figs 3–5).
@@ -133,12 +126,12 @@ def initial_populations(
         so the two differ only by the injection (the ablation of Fig. 5).
     methods : sequence of str
         A subset of :data:`METHODS`.
-    pre_iterations : int
-        M_pre of ``chebyshev+pre`` and ``cpb``.
-    n_base, k_boundary : int, float
-        N_base and k of N_boundary = N_base + round(k·ρ_obs/ρ_max) (``cpb``).
-    weights : sequence of 3 floats
-        Channel-score weights (w1, w2, w3).
+    pre_iterations : int, optional
+        M_pre of ``chebyshev+pre`` and ``cpb``; IMOPSO's default when not given.
+    n_base, k_boundary : int, float, optional
+        N_base and k of N_boundary = N_base + round(k·ρ_obs/ρ_max) (``cpb``; see
+        :func:`~auvfleet.planning.optimizers.seeding.injected_count`); IMOPSO's defaults
+        when not given.
     density_max : float, optional
         ρ_max, when the problem carries neither ``density_ratio`` nor ``density_max``.
 
@@ -153,6 +146,10 @@ def initial_populations(
     lower = np.asarray(problem.lower, dtype=np.float64)
     upper = np.asarray(problem.upper, dtype=np.float64)
     P = int(n_particles)
+    imopso = optimizer_parameters("imopso")
+    pre_iterations = imopso["pre_iterations"] if pre_iterations is None else pre_iterations
+    n_base = imopso["n_base"] if n_base is None else n_base
+    k_boundary = imopso["k_boundary"] if k_boundary is None else k_boundary
     ratio = density_ratio(problem, density_max)
     order = chaos_order(ratio)
     streams = dict(zip(METHODS, rng.spawn(len(METHODS)), strict=True))
@@ -168,16 +165,17 @@ def initial_populations(
         elif method == "chebyshev+pre":
             X = chebyshev_population(P, lower, upper, order, pre_iterations, g)
         else:
-            X = chebyshev_population(P, lower, upper, order, pre_iterations, chaos_pre)
-            n_boundary = boundary_count(P, ratio, n_base, k_boundary)
-            n_vertex = min(int(n_base), n_boundary)
-            n_channel = n_boundary - n_vertex
-            injected = [bound_vertex_particles(n_vertex, lower, upper, g)]
-            if n_channel > 0:
-                injected.append(channel_particles(problem, n_channel, g, weights))
-            if n_boundary > 0:
-                X = X.copy()
-                X[P - n_boundary :] = np.clip(np.concatenate(injected), lower, upper)
+            # IMOPSO's own initialisation, from chebyshev+pre's very stream.
+            X = channel_seeded_population(
+                problem,
+                P,
+                lower,
+                upper,
+                chaos_pre,
+                pre_iterations=pre_iterations,
+                n_base=n_base,
+                k_boundary=k_boundary,
+            )
         out[method] = X
     return out
 

@@ -308,7 +308,8 @@ class InitExperiment(Experiment):
         )
 
     def draw(self, setup, out, section):
-        from auvfleet.planning.init_quality import boundary_count, initial_populations
+        from auvfleet.planning.init_quality import initial_populations
+        from auvfleet.planning.optimizers.seeding import injected_count
         from auvfleet.planning.problem import problem_from_scenario
         from auvfleet.viz.init_figures import plot_init_scatter
 
@@ -327,7 +328,7 @@ class InitExperiment(Experiment):
             n_base=params["n_base"],
             k_boundary=params["k_boundary"],
         )
-        k = boundary_count(n, problem.density_ratio, params["n_base"], params["k_boundary"])
+        k = injected_count(problem, n, params["n_base"], params["k_boundary"])
         figures = [
             (
                 "fig03_init_random_vs_cpb.png",

@@ -15,7 +15,7 @@ import numpy as np
 
 from auvfleet.planning.chaos import bound_vertex_particles, chaos_order, chebyshev_population
 
-__all__ = ["SEEDINGS", "channel_seeded_population", "density_ratio"]
+__all__ = ["SEEDINGS", "channel_seeded_population", "density_ratio", "injected_count"]
 
 #: The values of every optimizer's ``seeding`` parameter.
 SEEDINGS = ("uniform", "channels")
@@ -29,6 +29,17 @@ def density_ratio(problem) -> float:
 def boundary_count(particles: int, n_base: int, k_boundary: float, ratio: float) -> int:
     """N_boundary = min(⌊P/2⌋, N_base + round(k·ρ_obs/ρ_max)) (§3.1.3)."""
     return min(particles // 2, n_base + round(k_boundary * ratio))
+
+
+def injected_count(problem, particles: int, n_base: int = 2, k_boundary: float = 40.0) -> int:
+    """N_boundary of :func:`channel_seeded_population`: :func:`boundary_count`, and at
+    least ``problem.routed_share`` of the swarm where AUVs have terrain routes (the
+    density ratio counts listed obstacles only; FleetPathProblem.routed_share)."""
+    n_boundary = boundary_count(particles, n_base, k_boundary, density_ratio(problem))
+    share = float(getattr(problem, "routed_share", 0.0))
+    if share > 0.0:
+        n_boundary = max(n_boundary, min(particles // 2, n_base + round(share * particles)))
+    return n_boundary
 
 
 def channel_seeded_population(
@@ -58,12 +69,7 @@ def channel_seeded_population(
         X = rng.uniform(lower, upper, (particles, problem.n_var))
     if not boundary_injection:
         return X
-    n_boundary = boundary_count(particles, n_base, k_boundary, density_ratio(problem))
-    # AUVs with terrain routes: a share of the swarm the density ratio, which counts
-    # listed obstacles only, does not give them (FleetPathProblem.routed_share).
-    share = float(getattr(problem, "routed_share", 0.0))
-    if share > 0.0:
-        n_boundary = max(n_boundary, min(particles // 2, n_base + round(share * particles)))
+    n_boundary = injected_count(problem, particles, n_base, k_boundary)
     if n_boundary == 0:
         return X
     n_vertex = min(n_base, n_boundary)
