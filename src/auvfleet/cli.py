@@ -483,13 +483,14 @@ def _planner_choice(args, scenario) -> tuple[str, dict]:
     return algorithm, params
 
 
-def _plan(args, loaded: LoadedScenario, env, out: Path):
-    """Plan the scenario's fleet as ``args`` say and write the plan's files."""
+def _plan(args, loaded: LoadedScenario, env, out: Path, choice: tuple[str, dict]):
+    """Plan the scenario's fleet with ``choice`` (:func:`_planner_choice` of ``args``) and
+    write the plan's files."""
     from auvfleet.io.plan_export import write_paths_csv, write_plan_json
     from auvfleet.planning.plan import plan_fleet
 
     scenario = loaded.scenario
-    algorithm, params = _planner_choice(args, scenario)
+    algorithm, params = choice
     try:
         result = plan_fleet(
             scenario,
@@ -518,10 +519,10 @@ def _cmd_plan(args) -> int:
     from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
-    _planner_choice(args, loaded.scenario)
+    choice = _planner_choice(args, loaded.scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
-    result, _, written, plan_doc = _plan(args, loaded, env, out)
+    result, _, written, plan_doc = _plan(args, loaded, env, out, choice)
     written += _write_mission_files(out, plan_doc)
     _print_plan_summary(result, written)
     if not result.feasible:
@@ -696,11 +697,11 @@ def _cmd_run(args) -> int:
     wall0 = time.perf_counter()
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
-    _planner_choice(args, scenario)
+    choice = _planner_choice(args, scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
-    plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out)
+    plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out, choice)
     written += plan_files
     _print_plan_summary(plan, [])
     if not plan.feasible:

@@ -30,7 +30,7 @@ from auvfleet.planning.objectives import (
     total_fitness,
 )
 from auvfleet.planning.resolution import AUTO, PathResolution, path_resolution
-from auvfleet.planning.spline import control_points, spline_basis, spline_pieces
+from auvfleet.planning.spline import control_points, spline_pieces
 from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
 from auvfleet.scenario.model import Scenario
 
@@ -40,18 +40,16 @@ ROUTED_SHARE = 0.25
 
 @dataclass(frozen=True)
 class PathModel:
-    """Knots per AUV (D), samples per path (S), and the fixed spline basis (S, D + 2)."""
+    """Knots per AUV (D), samples per path (S), and the spline's fixed cubic pieces."""
 
     n_knots: int
     n_samples: int
 
     @property
-    def basis(self) -> np.ndarray:
-        return spline_basis(self.n_knots, self.n_samples)
-
-    def derivative_basis(self, order: int) -> np.ndarray:
-        """The basis of the path's ``order``-th derivative in u at the samples."""
-        return spline_basis(self.n_knots, self.n_samples, derivative=order)
+    def pieces(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(coef, piece, local)`` of :func:`~auvfleet.planning.spline.spline_pieces`:
+        what the kernels evaluate the paths and their derivatives at the samples from."""
+        return spline_pieces(self.n_knots, self.n_samples)
 
 
 class FleetPathProblem:
@@ -198,9 +196,7 @@ class FleetPathProblem:
     def _sampled(self, ctrl: np.ndarray) -> np.ndarray:
         """Control points (P, M, D + 2, 3) → the splines at the S samples (P, M, S, 3)."""
         out = np.empty((ctrl.shape[0], self.n_auvs, self.model.n_samples, 3))
-        _fused.sample_paths_kernel(
-            ctrl, *spline_pieces(self.model.n_knots, self.model.n_samples), out
-        )
+        _fused.sample_paths_kernel(ctrl, *self.model.pieces, out)
         return out
 
     # --- scoring -----------------------------------------------------------------------
@@ -239,7 +235,7 @@ class FleetPathProblem:
         else:
             derivatives = (
                 np.ascontiguousarray(ctrl, dtype=np.float64),
-                *spline_pieces(self.model.n_knots, n_s),
+                *self.model.pieces,
             )
         out = np.empty((n_p, n_m, 9))
         t_node = np.empty((n_p, n_m, n_s))

@@ -137,7 +137,7 @@ def plot_init_scatter(
         planner's defaults (:func:`~auvfleet.planning.channels.problem_channels`' choices).
     injected : mapping of str to row indices, optional
         Particles to draw emphasised per method (the injected ones; for ``cpb`` the last
-        :func:`~auvfleet.planning.init_quality.boundary_count` rows).
+        :func:`~auvfleet.planning.optimizers.seeding.injected_count` rows).
     measures : mapping, optional
         Measures per method for the titles; computed with
         :func:`~auvfleet.planning.init_quality.quality_measures` if omitted.

@@ -34,7 +34,7 @@ from auvfleet.planning.chaos import levy_steps
 
 from .base import Problem, register
 from .pso import PSO
-from .seeding import boundary_count, channel_seeded_population, density_ratio
+from .seeding import channel_seeded_population, density_ratio, injected_count
 
 __all__ = ["IMOPSO", "convergence_test", "distinct_partners"]
 
@@ -350,8 +350,9 @@ class IMOPSO(PSO):
         return density_ratio(problem)
 
     def boundary_count(self, problem: Problem) -> int:
-        """N_boundary = min(⌊P/2⌋, N_base + round(k·ρ_obs/ρ_max)) (§3.1.3)."""
-        return boundary_count(self.particles, self.n_base, self.k_boundary, density_ratio(problem))
+        """N_boundary = min(⌊P/2⌋, N_base + round(k·ρ_obs/ρ_max)) (§3.1.3), at least the
+        problem's ``routed_share`` of the swarm (:func:`.seeding.injected_count`)."""
+        return injected_count(problem, self.particles, self.n_base, self.k_boundary)
 
     def _spread(self, X: np.ndarray) -> float:
         """Mean distance to the centroid of box-normalised positions (the history's)."""
