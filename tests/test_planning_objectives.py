@@ -3,6 +3,8 @@ small paths, and the fused kernels against the plain-numpy reference."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
@@ -215,7 +217,26 @@ def test_separation_and_communication_at_equal_times():
         # Closer than d_safe is also a hard violation: 50 grid points, 2 m short each.
         assert terms.separation_violations[0] == 50
         assert terms.separation_shortfall[0] == pytest.approx(100.0)
-        assert terms.communication[0] == pytest.approx(50 * 1.0)
+        # 1 m beyond d_com at every grid time: the mean over the grid.
+        assert terms.communication[0] == pytest.approx(1.0)
+
+
+def test_communication_charges_only_divergence_beyond_the_straight_lines():
+    env = make_env()
+    # Two AUVs whose straight lines part to 40 m apart; d_com = 10 m. Flying their
+    # straight lines costs nothing; swinging b 20 m farther out costs the excess only.
+    a = line([10, 50, 30], [110, 50, 30])
+    b = line([10, 50, 30], [110, 90, 30])
+    s = settings(n_auvs=2, d_safe=1.0, d_com=10.0, time_samples=400)
+    s = dataclasses.replace(s, starts=np.stack([a[0], b[0]]), goals=np.stack([a[-1], b[-1]]))
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.communication[0] == pytest.approx(0.0, abs=0.05)
+    bulge = b.copy()
+    bulge[:, 1] += 20.0 * np.sin(np.linspace(0.0, np.pi, b.shape[0]))
+    for terms in both(env, np.stack([a, bulge])[None], s):
+        # The time mean of the bulge beyond the straight-line separation: positive, and
+        # well under its 20 m peak (the shapes differ in time along the path).
+        assert 3.0 < terms.communication[0] < 20.0
 
 
 def test_separation_compares_equal_times_not_equal_indices():

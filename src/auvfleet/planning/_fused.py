@@ -294,12 +294,30 @@ def fleet_path_terms(
         o[8] = min_alt
 
 
+@numba.njit(cache=True)
+def _beyond_reach(dd, ref, a, b, d_com):  # pragma: no cover - jit
+    """How far [m] a pair at squared distance ``dd`` is beyond what it must accept: d_com,
+    or its straight-line separation at that time (rows a, b of ``ref``), if farther."""
+    rx = ref[a, 0] - ref[b, 0]
+    ry = ref[a, 1] - ref[b, 1]
+    rz = ref[a, 2] - ref[b, 2]
+    allowed = max(d_com, math.sqrt(rx * rx + ry * ry + rz * rz))
+    if dd <= allowed * allowed:
+        return 0.0
+    return math.sqrt(dd) - allowed
+
+
 @numba.njit(cache=True, parallel=True)
-def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  # pragma: no cover
+def fleet_pair_terms(
+    paths, t_node, n_grid, d_safe, margin, d_com, comm, starts, goals, t_straight, out
+):  # pragma: no cover
     """Separation, communication and min separation on a common time grid per plan.
 
     Separation terms use, at each grid time, the closest approach of the pair since the
-    previous grid time (linear motion in between); communication uses the grid distance.
+    previous grid time (linear motion in between); communication uses the grid distance,
+    beyond d_com or the pair's straight-line separation at that time (AUV m flying from
+    ``starts[m]`` to ``goals[m]`` in ``t_straight[m]`` seconds), whichever is farther, and
+    is the mean over the grid [m] (docs/model.md, "Communication").
 
     ``comm`` (M, M) is 1 for the pairs of the communication topology. Positions are
     interpolated linearly in time; an AUV that has arrived holds its goal. ``out`` (P, 5):
@@ -314,6 +332,7 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
         cursor = np.zeros(n_m, dtype=np.int64)
         pos = np.empty((n_m, 3))
         prev = np.empty((n_m, 3))
+        ref = np.empty((n_m, 3))
         sep = 0.0
         com = 0.0
         min_sep = np.inf
@@ -337,6 +356,9 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
                     w = (tk - t0) / (t1 - t0)
                 for c in range(3):
                     pos[m, c] = (1.0 - w) * paths[p, m, i, c] + w * paths[p, m, i + 1, c]
+                f = min(tk / t_straight[m], 1.0) if t_straight[m] > 0.0 else 1.0
+                for c in range(3):
+                    ref[m, c] = starts[m, c] + f * (goals[m, c] - starts[m, c])
             # Twice the longest step of any AUV since the previous grid time bounds how
             # much closer than at the grid time a pair can have come in between.
             reach = 0.0
@@ -356,8 +378,8 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
                     far = max(min_sep, d_safe + margin) + reach
                     if k > 0 and dd >= far * far:
                         # Too far apart to have come close or to lower the least separation.
-                        if comm[a, b] and dd > d_com * d_com:
-                            com += math.sqrt(dd) - d_com
+                        if comm[a, b]:
+                            com += _beyond_reach(dd, ref, a, b, d_com)
                         continue
                     d_grid = math.sqrt(dd)
                     d = d_grid
@@ -385,13 +407,13 @@ def fleet_pair_terms(paths, t_node, n_grid, d_safe, margin, d_com, comm, out):  
                     if d < d_safe + margin:
                         close += 1.0
                         shortfall += d_safe + margin - d
-                    if comm[a, b] and d_grid > d_com:
-                        com += d_grid - d_com
+                    if comm[a, b]:
+                        com += _beyond_reach(dd, ref, a, b, d_com)
             for m in range(n_m):
                 for c in range(3):
                     prev[m, c] = pos[m, c]
         out[p, 0] = sep / (d_safe * d_safe)
-        out[p, 1] = com
+        out[p, 1] = com / n_grid
         out[p, 2] = min_sep
         out[p, 3] = close
         out[p, 4] = shortfall

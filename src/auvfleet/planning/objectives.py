@@ -97,6 +97,18 @@ class FleetSettings:
     def n_auvs(self) -> int:
         return int(self.starts.shape[0])
 
+    @property
+    def straight_times(self) -> np.ndarray:
+        """(M,) time each AUV takes on its straight line at cruise speed [s]: the
+        reference of the communication term."""
+        return np.linalg.norm(self.goals - self.starts, axis=1) / self.speeds
+
+    def straight_on_time_grid(self, grid: np.ndarray) -> np.ndarray:
+        """(M, K, 3) the AUVs on their straight lines at the times ``grid`` (K,) [m]."""
+        T = self.straight_times
+        f = np.where(T[:, None] > 0, np.clip(grid[None] / np.where(T > 0, T, 1)[:, None], 0, 1), 1)
+        return self.starts[:, None] + f[..., None] * (self.goals - self.starts)[:, None]
+
     def penalty_factor(self, progress: float) -> float:
         """The dynamic penalty's growth 1 + 9·t/T at optimiser progress t/T in [0, 1]."""
         return 1.0 + 9.0 * float(np.clip(progress, 0.0, 1.0))
@@ -217,17 +229,24 @@ class PairTerms:
     min_separation: float  # [m]
 
 
-def pair_terms(s: FleetSettings, rel: np.ndarray, communicates: bool) -> PairTerms:
+def pair_terms(
+    s: FleetSettings, rel: np.ndarray, communicates: bool, straight_rel: np.ndarray | None = None
+) -> PairTerms:
     """The terms of one pair from its relative positions ``rel`` (K, 3) on the time grid.
 
     Separation uses each step's closest approach (:func:`closest_approach`); communication
-    the distance at the grid times.
+    the distance at the grid times beyond d_com — or beyond the pair's distance on their
+    straight lines at those times (``straight_rel`` (K, 3)), where that is farther: the
+    mission's geometry, not the plan, puts them there — averaged over the grid [m].
     """
     d = closest_approach(rel)
     hard = s.d_safe + s.separation_margin
     g1 = 0.0
     if communicates:
-        g1 = float(np.maximum(np.linalg.norm(rel, axis=-1) - s.d_com, 0.0).sum())
+        allowed = np.full(rel.shape[0], s.d_com)
+        if straight_rel is not None:
+            allowed = np.maximum(allowed, np.linalg.norm(straight_rel, axis=-1))
+        g1 = float(np.maximum(np.linalg.norm(rel, axis=-1) - allowed, 0.0).mean())
     return PairTerms(
         separation=float((np.maximum(s.d_safe - d, 0.0) ** 2).sum() / s.d_safe**2),
         communication=g1,
@@ -375,9 +394,10 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
         linked = {(int(i), int(j)) for i, j in s.pairs}
         for p in range(n_p):
             pos = fleet_on_time_grid(paths[p], t_node[p], s.time_samples)
+            ref = s.straight_on_time_grid(np.linspace(0.0, t_node[p].max(), s.time_samples))
             for i in range(n_m):
                 for j in range(i + 1, n_m):
-                    pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked)
+                    pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked, ref[i] - ref[j])
                     separation[p] += pt.separation
                     communication[p] += pt.communication
                     close[p] += pt.close

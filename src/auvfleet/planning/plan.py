@@ -188,10 +188,11 @@ def _pair_terms_by_auv(s: FleetSettings, paths: np.ndarray, t_node: np.ndarray):
     if n_m < 2:
         return sep, com, closest, hard
     pos = fleet_on_time_grid(paths, t_node, s.time_samples)
+    ref = s.straight_on_time_grid(np.linspace(0.0, t_node.max(), s.time_samples))
     linked = {(int(i), int(j)) for i, j in s.pairs}
     for i in range(n_m):
         for j in range(i + 1, n_m):
-            pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked)
+            pt = pair_terms(s, pos[i] - pos[j], (i, j) in linked, ref[i] - ref[j])
             for k in (i, j):
                 sep[k] += 0.5 * pt.separation
                 com[k] += 0.5 * pt.communication

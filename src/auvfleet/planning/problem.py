@@ -268,6 +268,9 @@ class FleetPathProblem:
                 s.separation_margin,
                 s.d_com,
                 self._comm,
+                s.starts,
+                s.goals,
+                s.straight_times,
                 pair,
             )
         else:
