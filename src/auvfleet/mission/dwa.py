@@ -488,12 +488,17 @@ def dwa_step(
         v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * dh / dz))
     theta = cfg.theta_safe * (1.0 + density_ratio)
     coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
+    # What the vehicle would choose if the moving obstacles were not there: the candidate
+    # the speed correction of §4.3 looks at (below).
+    clear = np.minimum(slack.static, slack.auv) >= 0.0
     relaxed = False
     if coop is not None:
         if np.any(admissible & coop):
             admissible &= coop
         else:
             relaxed = True
+        if np.any(clear & coop):
+            clear &= coop
     weights = cost_weights(progress, cfg.weight_rates, cfg.progress_scale)
     n_adm = int(admissible.sum())
     if n_adm == 0:
@@ -531,12 +536,14 @@ def dwa_step(
     #   charge every turn the route needs;
     # - energy: ∫ k1 (v − V)² + k2 ω² dt — ∫ k1 v² alone rewards stopping;
     # - collaborative (neighbours in the trigger band): Σ 1/d² + ‖v_i − v_j‖ / v_max.
-    best = best_candidate(
+    score = functools.partial(
+        best_candidate,
         np.ascontiguousarray(P[:, -1]),
         np.ascontiguousarray(r.headings[:, -1]),
         u,
         slack.d_min,
-        admissible,
+    )
+    rest = (
         collab,
         goal,
         float(state.yaw_rate),
@@ -551,18 +558,34 @@ def dwa_step(
         float(dt),
         cfg.collab_weight if band else 0.0,
     )
+    best = score(admissible, *rest)
     control = r.first[best].copy()
     rollout = P[best]
+    d_dyn = float(slack.d_dyn[best])
     p_coll, corrected = 0.0, False
     if hazards.seen.any():
+        # §4.3's speed correction, on the margin admissibility keeps: the probability that
+        # a predicted obstacle comes within its radius + the dynamic safety distance
+        # d = v·t_resp + δ_min of the rollout the vehicle would fly were the obstacles
+        # not there. Above the threshold that course is in conflict: the vehicle keeps it
+        # at the corrected speed if that is admissible, else takes the best admissible
+        # candidate. (Measured on the admissible choice itself, the probability stays
+        # below 50 %: admissibility already keeps radius + σ + d.)
+        preferred = score(clear, *rest) if clear.any() else best
         p = collision_probability(
-            hazards.positions, hazards.std, rollout[:, None, :], hazards.radii + safety.delta_min
+            hazards.positions,
+            hazards.std,
+            P[preferred][:, None, :],
+            hazards.radii + slack.d_dyn[preferred],
         )
         p_coll = float(np.nanmax(p)) if np.isfinite(p).any() else 0.0
-        if p_coll > cfg.collision_threshold:
-            control, rollout, corrected = _speed_correction(
-                env, t, state, limits, control, rollout, hazards, cfg, safety, dt, neighbours
-            )
+        if p_coll > cfg.collision_threshold and preferred != best:
+            fix = _speed_correction(
+                env, t, state, limits, r.targets[preferred], p, hazards, cfg, safety, dt,
+                neighbours, theta if band else None,
+            )  # fmt: skip
+            if fix is not None:
+                control, rollout, d_dyn, corrected = *fix, True
     return Decision(
         control=control,
         rollout=rollout,
@@ -573,27 +596,40 @@ def dwa_step(
         speed_corrected=corrected,
         collision_probability=p_coll,
         weights=weights,
-        d_safe_dynamic=float(slack.d_dyn[best]),
+        d_safe_dynamic=d_dyn,
     )
 
 
 def _speed_correction(
-    env, t, state, limits, control, rollout, hazards, cfg, safety, dt, neighbours
+    env, t, state, limits, control, p, hazards, cfg, safety, dt, neighbours, theta
 ):
-    """§4.3: v_new = v_prev · max(0, 1 − d_safe / ‖p̂_obs − p_AUV‖) towards the nearest
-    predicted obstacle, approached at the deceleration limit, only if still admissible."""
-    dist = _norm(hazards.centres - rollout[:, None, :])
-    nearest = float(np.nanmin(dist))
+    """§4.3: v_new = v_prev · max(0, 1 − d / ‖p̂_obs − p_AUV‖), d = v_prev·t_resp + δ_min,
+    with p̂_obs the predicted centre of the obstacle most likely to conflict (at the step
+    where it is) and p_AUV the vehicle now, on the course of the target ``control``
+    (v, ω, w); the new speed is approached at the deceleration limit. Returns ``(control,
+    rollout, d)`` with d its dynamic safety distance [m], or None when the correction
+    would not slow the vehicle or its rollout is not admissible.
+
+    ``p`` (T_p, N) are the conflict probabilities of that course's rollout; ``theta``
+    the cooperative window's θ_safe when a neighbour is in the trigger band (else None).
+    """
+    k, j = np.unravel_index(int(np.nanargmax(p)), p.shape)
+    distance = float(_norm(hazards.positions[k, j] - state.position))
     d_dyn = state.speed * safety.t_resp + safety.delta_min
-    v_new = state.speed * max(0.0, 1.0 - d_dyn / max(nearest, 1e-9))
-    if v_new >= control[0]:
-        return control, rollout, False
-    target = control.copy()
+    v_new = state.speed * max(0.0, 1.0 - d_dyn / max(distance, 1e-9))
+    if v_new >= control[0] - 1e-9:
+        return None
+    target = np.array(control, dtype=np.float64)
     target[0] = v_new
     r = _roll(env, t, state, limits, target[None, :], dt, cfg.horizon, cfg, hazards)
-    if _slack(env, state, r, hazards, neighbours, cfg, safety, limits).total[0] >= 0.0:
-        return r.first[0].copy(), r.positions[0], True
-    return control, rollout, False
+    slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
+    if slack.total[0] < 0.0:
+        return None
+    if theta is not None:
+        ok, _ = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
+        if ok is not None and not ok[0]:
+            return None
+    return r.first[0].copy(), r.positions[0], float(slack.d_dyn[0])
 
 
 def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt, weights, band):
