@@ -9,6 +9,7 @@ import numpy as np
 from scipy import stats
 
 from auvfleet.environment.build import build_environment
+from auvfleet.planning.optimizers import equal_budget_params
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
 
@@ -34,7 +35,9 @@ def default_setup(name: str = "default"):
 def run_seeds(scenario, env, algorithm: str, seeds, params=None) -> list[Run]:
     runs = []
     for seed in seeds:
-        r = plan_fleet(scenario, env, algorithm=algorithm, seed=seed, params=params or {})
+        # Compared at equal budgets: no run stops at convergence.
+        params = {**equal_budget_params(algorithm), **(params or {})}
+        r = plan_fleet(scenario, env, algorithm=algorithm, seed=seed, params=params)
         m = r.metrics
         runs.append(
             Run(

@@ -102,7 +102,9 @@ def main() -> None:
             times, plan = [], None
             for _ in range(args.repeats):
                 t0 = time.perf_counter()
-                plan = plan_fleet(scenario, env, seed=0, params=params)
+                # The whole budget is timed: no stop at convergence.
+                full = {"stop_on_convergence": False, **params}
+                plan = plan_fleet(scenario, env, seed=0, params=full)
                 times.append(time.perf_counter() - t0)
             budget = params or {
                 "particles": scenario.planner.particles,

@@ -87,7 +87,7 @@ import numpy as np
 import auvfleet
 from auvfleet.environment.build import build_loaded
 from auvfleet.io.atomic import write_text_atomic
-from auvfleet.planning.optimizers import available
+from auvfleet.planning.optimizers import available, equal_budget_params
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
 from auvfleet.scenario.load import BUILTIN_SCENARIOS, builtin_data_dir, builtin_scenario_text
@@ -226,9 +226,10 @@ def _environment(scene: dict):
 
 def _planner_record(job: dict) -> dict[str, Any]:
     scenario, env = _environment(job["scene"])
-    params = {}
+    # Every planner spends its whole budget (no stop at convergence).
+    params = equal_budget_params(job["algorithm"])
     if job["budget"] == "4x":
-        params = {"iterations": FOUR_X * scenario.planner.iterations}
+        params["iterations"] = FOUR_X * scenario.planner.iterations
     plan = plan_fleet(scenario, env, algorithm=job["algorithm"], seed=job["seed"], params=params)
     by_auv: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     for v in plan.violations:

@@ -267,14 +267,16 @@ def test_each_component_alone_changes_the_run(component):
 def test_convergence_alone_reports_without_changing_the_run():
     problem = bf.Sphere(n_var=4)
     plain = run(problem, 0, **ALL_OFF, iterations=60)
-    watched = run(problem, 0, **{**ALL_OFF, "convergence": True}, iterations=60)
+    test = {"convergence": True, "conv_delta": 4.0}  # 1e-4 of the box (200 wide) squared
+    watched = run(problem, 0, **{**ALL_OFF, **test, "stop_on_convergence": False}, iterations=60)
     assert same_run(plain, watched)
     assert plain.stop_iteration == 60 and watched.stop_iteration < 60
-    halted = run(problem, 0, **{**ALL_OFF, "convergence": True, "halt": True}, iterations=60)
+    halted = run(problem, 0, **{**ALL_OFF, **test}, iterations=60)
     assert halted.nit == halted.stop_iteration == watched.stop_iteration
     assert halted.nfev == SMALL["particles"] * (halted.nit + 1) + 1
     assert halted.message == f"converged at iteration {halted.nit}"
-    assert IMOPSO.halt_on_convergence is False
+    # Stopping is the paper's default (§5.6).
+    assert IMOPSO().halt_on_convergence is True
 
 
 # ------------------------------------------------------------------------ initialisation
@@ -466,7 +468,8 @@ def test_convergence_in_a_run_fires_on_a_flat_problem_only():
 # ------------------------------------------------------------------------ quality
 
 
-QUALITY_BUDGET = {"particles": 50, "iterations": 200}
+# At equal budget with pso: the run does not stop at convergence.
+QUALITY_BUDGET = {"particles": 50, "iterations": 200, "stop_on_convergence": False}
 
 
 @pytest.mark.parametrize(

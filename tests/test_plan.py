@@ -78,3 +78,26 @@ def test_parameters_resolve_in_order(small_scenario_text):
     assert params["particles"] == scenario.planner.particles
     with pytest.raises(ValueError, match=r"algorithms\.pso\.bogus: unknown parameter"):
         resolve_params(parse_scenario(text + "bogus = 1\n").scenario, "pso", {})
+
+
+def test_imopso_stops_when_it_converges_and_plan_json_says_so(tmp_path, small_scenario_text, cli):
+    """§5.6: the run ends where the convergence test fires; plan.json's iterations and
+    evaluations count what was spent, and the console says it stopped."""
+    import json
+
+    path = tmp_path / "s.toml"
+    path.write_text(small_scenario_text)
+    budget = ("--param", "particles=20", "--param", "iterations=600")
+    done = cli("plan", path, "--algorithm", "imopso", *budget, "--out", tmp_path / "stop")
+    assert done.returncode == 0, done.stderr
+    plan = json.loads((tmp_path / "stop" / "plan.json").read_text())
+    assert plan["stop_iteration"] == plan["iterations"] < 600
+    assert plan["evaluations"] == 20 * (plan["iterations"] + 1) + 1
+    assert len(plan["history"]["best"]) == plan["iterations"] + 1
+    assert f"stopped: convergence test fired at iteration {plan['iterations']}" in done.stdout
+    # Off, the same run spends its whole budget and says the test fired on the way.
+    off = ("--param", "stop_on_convergence=false")
+    done = cli("plan", path, "--algorithm", "imopso", *budget, *off, "--out", tmp_path / "full")
+    full = json.loads((tmp_path / "full" / "plan.json").read_text())
+    assert full["iterations"] == 600 and full["stop_iteration"] == plan["stop_iteration"]
+    assert "the run went on" in done.stdout

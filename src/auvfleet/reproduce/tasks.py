@@ -153,14 +153,16 @@ def execute(spec: TaskSpec, loaded: LoadedScenario) -> tuple[dict[str, Any], flo
     if spec.kind == "init":
         result = _run_init(spec, scene)
     else:
+        from auvfleet.planning.optimizers import equal_budget_params
         from auvfleet.planning.plan import plan_fleet
 
+        # The experiments compare at equal budgets: no run stops at convergence.
         plan = plan_fleet(
             loaded.scenario,
             scene.env,
             algorithm=spec.algorithm,
             seed=spec.seed,
-            params=dict(spec.params),
+            params={**equal_budget_params(spec.algorithm), **spec.params},
         )
         result = {"plan": plan_summary(plan)}
         if spec.kind == "mission":

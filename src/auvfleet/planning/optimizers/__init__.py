@@ -29,6 +29,17 @@ from .imopso import IMOPSO
 from .pso import PSO, pso_velocity
 from .woa import WOA
 
+
+def equal_budget_params(algorithm: str) -> dict:
+    """Parameters that make ``algorithm`` spend its whole budget: what comparisons at
+    equal budget pass (``imopso`` stops at convergence by default, §5.6)."""
+    return (
+        {"stop_on_convergence": False}
+        if "stop_on_convergence" in optimizer_parameters(algorithm)
+        else {}
+    )
+
+
 __all__ = [
     "BOA",
     "GA",
@@ -40,6 +51,7 @@ __all__ = [
     "Optimizer",
     "Problem",
     "available",
+    "equal_budget_params",
     "get_optimizer",
     "optimizer_parameters",
     "parse_param",

@@ -75,9 +75,7 @@ class IMOPSO(PSO):
     convergence : bool, default True
         Run the convergence test of §5.6 and report the iteration where it first fires
         (``stop_iteration``, the paper's "iteration count"); off, it never fires and
-        ``stop_iteration`` is ``nit``, as for every baseline. With ``halt`` off (the
-        default) the run still uses its whole budget, so comparisons stay at equal
-        budgets.
+        ``stop_iteration`` is ``nit``, as for every baseline.
     pre_iterations : int, default 50
         M_pre, chaotic iterates discarded before the first particle. The paper gives no
         value. **Decision:** 50, a wide margin at negligible cost (50·n_var map
@@ -131,10 +129,12 @@ class IMOPSO(PSO):
     conv_window : int, default 10
         K, the observation window of the fitness test (§5.6).
     conv_delta : float, default 1e-4
-        δ, bound on the variance of the box-normalised positions (§5.6).
-    halt : bool, default False
-        End the run when the convergence test fires. Off by default so that every
-        algorithm spends the same budget in comparisons (docs/decisions.md, "Budget").
+        δ, bound on the variance of the positions across the swarm [m²] (§5.6).
+    stop_on_convergence : bool, default True
+        End the run when the convergence test fires, as the paper's algorithm does
+        (§5.6); ``nit`` and ``nfev`` then count what was spent. The comparisons of
+        ``auvfleet reproduce`` and the benchmarks set it off, so that every algorithm
+        spends the same budget (docs/decisions.md, "Budget").
     eta : float, default 0.8
         η, learning rate of the channel-score weight adaptation between planning runs
         (§3.1.3, Table 1). The adaptation belongs to the problem's channel scoring (see
@@ -208,10 +208,12 @@ class IMOPSO(PSO):
 
     **Convergence test** (:meth:`_converged`, §5.6): after iteration t ≥ K, it fires when
     |f_t − f_(t−K)| < ε·|f_(t−K)| on the best-so-far fitness (or f_t = f_(t−K)), or when
-    the variance of the box-normalised positions, averaged over the coordinates, is below
-    δ (**decision**: the paper's "Var(x_t)" of a vector is read as that mean variance).
-    The iteration where it first fires is the result's ``stop_iteration``; the run goes on
-    unless ``halt``.
+    the variance of the positions across the swarm [m²], averaged over the coordinates, is
+    below δ (**decision**: the paper's "Var(x_t)" of a vector is read as that mean
+    variance, of the positions as they are — box-normalised, δ = 1e−4 fired at iteration
+    ~30 on the default scene, while the best plan still fell from J ≈ 1060 to 800). The
+    iteration where it first fires is the result's ``stop_iteration``; the run ends there
+    when ``stop_on_convergence``.
 
     References
     ----------
@@ -265,7 +267,7 @@ class IMOPSO(PSO):
         conv_eps: float = 1e-3,
         conv_window: int = 10,
         conv_delta: float = 1e-4,
-        halt: bool = False,
+        stop_on_convergence: bool = True,
         eta: float = 0.8,
         seeding: str = "channels",
     ) -> None:
@@ -333,10 +335,10 @@ class IMOPSO(PSO):
         self.conv_eps = float(conv_eps)
         self.conv_window = int(conv_window)
         self.conv_delta = float(conv_delta)
-        self.halt = bool(halt)
+        self.stop_on_convergence = bool(stop_on_convergence)
         self.eta = float(eta)
         # The base class reads this flag; an instance value overrides the class default.
-        self.halt_on_convergence = self.halt
+        self.halt_on_convergence = self.stop_on_convergence
 
     # ------------------------------------------------------------------ helpers
 
@@ -481,10 +483,9 @@ class IMOPSO(PSO):
         """The convergence test of §5.6 after ``iteration`` (see Notes)."""
         if not self.convergence:
             return False
-        Z = (self._X - self._lower) * self._inv_span
         return convergence_test(
             self._history["best"],
-            Z,
+            self._X,
             eps=self.conv_eps,
             window=self.conv_window,
             delta=self.conv_delta,
@@ -501,7 +502,7 @@ def convergence_test(
     best : sequence of float
         Best-so-far fitness per iteration 0 … t (the result's ``history["best"]``).
     Z : numpy.ndarray, shape (P, n_var)
-        Current positions normalised to the box, in [0, 1].
+        Current positions, in the problem's units (metres for the planning problem).
     eps : float
         ε: the fitness test fires when |f_t − f_(t−K)| < ε·|f_(t−K)|, or f_t = f_(t−K)
         (which also covers a history flat at 0).
@@ -509,7 +510,7 @@ def convergence_test(
         K ≥ 1; the fitness test needs t ≥ K, i.e. K + 1 entries.
     delta : float
         δ: the spread test fires when the per-coordinate variance of ``Z`` across
-        particles, averaged over the coordinates, is below δ.
+        particles, averaged over the coordinates, is below δ [units²].
 
     Returns
     -------
