@@ -29,13 +29,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvfleet.mission.dwa import DWAConfig, Hazards, Neighbour, Safety, dwa_step
-from auvfleet.mission.replan import replan_remaining
+from auvfleet.mission.replan import adapt_replan_weights, replan_remaining
 from auvfleet.mission.result import Collision, MissionResult, MissionTrace
 from auvfleet.mission.segmentation import segmentation_indices
 from auvfleet.mission.smoothing import smooth_fleet
 from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
-from auvfleet.planning.plan import PlanResult, scenario_envelopes
+from auvfleet.planning.channels import DEFAULT_WEIGHTS
+from auvfleet.planning.moving import PredictedObstacles
+from auvfleet.planning.optimizers import optimizer_parameters
+from auvfleet.planning.plan import PlanResult, resolve_params, scenario_envelopes
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
 
@@ -46,6 +49,8 @@ _MOTION, _SENSING, _REPLAN = range(3)
 # Steps between updates of the local obstacle density at each AUV (it changes slowly and
 # costs a disc integral).
 _DENSITY_EVERY = 8
+# Steps between checks of each AUV's remaining route against the obstacles' forecast.
+_CONFLICT_EVERY = 10
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
@@ -223,6 +228,16 @@ def run_mission(
         [max(2.0 * ms.goal_tolerance, lim.max_speed * cfg.horizon * dt) for lim in limits]
     )
     events: list[dict] = []
+    # Re-planning with prediction (§3.1.3): the forecast over the re-plan's horizon, and
+    # the channel-score weights each AUV's re-plans adapt.
+    predictive = ms.replan_prediction and len(dyn) > 0
+    forecast_steps = max(1, round(ms.replan_horizon / dt))
+    replan_params = {**optimizer_parameters(algorithm), **resolve_params(scenario, algorithm, {})}
+    adapts = replan_params.get("seeding") == "channels" and "eta" in replan_params
+    channel_weights = [DEFAULT_WEIGHTS] * M
+    predicted_replans = np.zeros(M, dtype=np.int64)
+    adaptations = np.zeros(M, dtype=np.int64)
+    corrections = np.zeros(M, dtype=np.int64)
 
     rows_t, rows_pos, rows_head, rows_speed, rows_active = [], [], [], [], []
     rows_obs, rows_dsafe, rows_seg = [], [], []
@@ -290,6 +305,7 @@ def run_mission(
                 recoveries[m] += 1
                 events.append({"t": t, "auv": names[m], "event": "recovery", "detail": ""})
             if decision.speed_corrected:
+                corrections[m] += 1
                 events.append(
                     {
                         "t": t,
@@ -330,6 +346,8 @@ def run_mission(
         step += 1
 
         # Arrivals, local goals, deviation and re-planning.
+        forecast: PredictedObstacles | None = None
+        forecast_made = False
         for m in order:
             st = states[m]
             route = routes[m]
@@ -363,31 +381,66 @@ def run_mission(
                 )
             stuck = t - last_progress_t[m] > ms.stuck_time
             strayed = dev > ms.replan_deviation
-            if (stuck or strayed) and replans[m] < ms.max_replans:
-                if t - last_replan_t[m] >= 0.5 * ms.stuck_time:
-                    last_replan_t[m] = t
-                    new_route = replan_remaining(
-                        scenario,
-                        env,
-                        m,
-                        st.position,
-                        algorithm=algorithm,
-                        seed=int(replan_seeds.integers(2**31)),
-                        particles=ms.replan_particles,
-                        iterations=ms.replan_iterations,
-                    )
-                    why = "stuck" if stuck else f"deviation {dev:.1f} m"
-                    if new_route.feasible:
-                        replans[m] += 1
-                        routes[m] = _route(env, new_route.points, t + new_route.t, scenario)
-                        energy_rows[m].extend([0.0] * len(routes[m].seg_idx))
-                        best_arc[m] = 0.0
-                        last_progress_t[m] = t
-                        events.append({"t": t, "auv": names[m], "event": "replan", "detail": why})
-                    else:
-                        events.append(
-                            {"t": t, "auv": names[m], "event": "replan_failed", "detail": why}
-                        )
+            may_replan = replans[m] < ms.max_replans and t - last_replan_t[m] >= 0.5 * ms.stuck_time
+            if not may_replan:
+                continue
+            if (
+                predictive
+                and not forecast_made
+                and (stuck or strayed or step % _CONFLICT_EVERY == 0)
+            ):
+                forecast = tracker.forecast(
+                    ostate, forecast_steps, margin=safety.delta_min, alpha=ms.prediction_blend
+                )
+                forecast_made = True
+            conflict = None
+            if forecast is not None and not (stuck or strayed) and step % _CONFLICT_EVERY == 0:
+                conflict = _route_conflict(route, best_arc[m], limits[m].cruise_speed, forecast)
+            if not (stuck or strayed or conflict):
+                continue
+            last_replan_t[m] = t
+            new_route = replan_remaining(
+                scenario,
+                env,
+                m,
+                st.position,
+                algorithm=algorithm,
+                seed=int(replan_seeds.integers(2**31)),
+                particles=ms.replan_particles,
+                iterations=ms.replan_iterations,
+                forecast=forecast,
+                weights=channel_weights[m],
+            )
+            why = "stuck" if stuck else f"deviation {dev:.1f} m" if strayed else conflict
+            if forecast is not None:
+                why += f"; forecast of {int(np.isfinite(forecast.observed[:, 0]).sum())} obstacles"
+            if not new_route.feasible:
+                if new_route.predicted_conflicts:
+                    why += f"; {new_route.predicted_conflicts} predicted conflicts"
+                events.append({"t": t, "auv": names[m], "event": "replan_failed", "detail": why})
+                continue
+            replans[m] += 1
+            predicted_replans[m] += forecast is not None
+            routes[m] = _route(env, new_route.points, t + new_route.t, scenario)
+            energy_rows[m].extend([0.0] * len(routes[m].seg_idx))
+            best_arc[m] = 0.0
+            last_progress_t[m] = t
+            events.append({"t": t, "auv": names[m], "event": "replan", "detail": why})
+            if adapts:
+                # The weights for this AUV's next re-plan (§3.1.3).
+                w = adapt_replan_weights(
+                    new_route.problem, channel_weights[m], float(replan_params["eta"])
+                )
+                channel_weights[m] = tuple(float(v) for v in w)
+                adaptations[m] += 1
+                events.append(
+                    {
+                        "t": t,
+                        "auv": names[m],
+                        "event": "weights",
+                        "detail": ", ".join(f"{v:.3f}" for v in channel_weights[m]),
+                    }
+                )
         if progress is not None:
             progress(t, t_max, int(arrived.sum()), M)
 
@@ -452,6 +505,10 @@ def run_mission(
         "replans_per_auv": dict(zip(names, replans.tolist(), strict=True)),
         "recoveries": int(recoveries.sum()),
         "recoveries_per_auv": dict(zip(names, recoveries.tolist(), strict=True)),
+        "speed_corrections": int(corrections.sum()),
+        "predicted_replans": int(predicted_replans.sum()),
+        "weight_adaptations": int(adaptations.sum()),
+        "channel_weights": dict(zip(names, [list(w) for w in channel_weights], strict=True)),
         "steps": int(step),
         "sim_time": float(T[-1]),
         "wall_time": time.perf_counter() - wall0,
@@ -479,6 +536,23 @@ def run_mission(
         metrics=metrics,
         events=events,
     )
+
+
+def _route_conflict(route: _Route, arc0: float, speed: float, forecast) -> str | None:
+    """Whether the rest of ``route``, flown from arc length ``arc0`` [m] at ``speed``
+    [m/s], comes within radius + σ + margin of a predicted obstacle over the forecast:
+    "predicted conflict with <name>", or None."""
+    tau = forecast.times
+    arc = np.minimum(arc0 + speed * tau, route.length)
+    pts = np.stack([np.interp(arc, route.arc, route.points[:, c]) for c in range(3)], -1)
+    centre, reach = forecast.at(tau)  # (K, N, 3), (K, N)
+    gap = np.linalg.norm(pts[:, None] - centre, axis=-1) - reach
+    gap = np.nan_to_num(gap, nan=np.inf).min(axis=0)  # per obstacle
+    j = int(np.argmin(gap)) if gap.size else -1
+    if j < 0 or gap[j] >= forecast.margin:
+        return None
+    name = forecast.names[j] if j < len(forecast.names) else f"moving-{j + 1}"
+    return f"predicted conflict with {name}"
 
 
 def _least_separation(positions: np.ndarray) -> np.ndarray:

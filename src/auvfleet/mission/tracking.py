@@ -18,6 +18,7 @@ import numpy as np
 
 from auvfleet.environment.dynamic import DynamicObstacles, ObstacleState
 from auvfleet.mission.dwa import Hazards
+from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.prediction import ArimaForecaster, PhysicsPrior, predict_obstacles
 
 __all__ = ["ObstacleTracker"]
@@ -127,14 +128,49 @@ class ObstacleTracker:
         n = len(self.obstacles)
         if n == 0 or self._rows == 0:
             return Hazards.none(self.horizon)
-        recent = (self._step - self._last_seen) <= self.memory_steps
-        if not recent.any():
+        pred = self._predict(state, self.horizon)
+        if pred is None:
             return Hazards(
                 np.full((self.horizon, n, 3), np.nan),
                 np.full((self.horizon, n), np.nan),
                 self.obstacles.radii,
                 np.full((n, 3), np.nan),
             )
+        # max_gap = the memory: obstacles not seen lately are already NaN (not hazards).
+        positions, std = pred.positions, pred.position_std
+        # The estimate of "now": one step back from the first predicted position.
+        now = positions[0] - pred.velocities[0] * self.dt
+        return Hazards(positions, std, self.obstacles.radii, now)
+
+    def forecast(
+        self, state: ObstacleState, steps: int, *, margin: float, alpha: float
+    ) -> PredictedObstacles | None:
+        """The obstacles predicted ``steps`` steps ahead, for a re-plan (None when none is
+        observed lately): the same ARIMA + physics blend as :meth:`predict`, over a
+        longer horizon, with the last observation as the correction's x_obs."""
+        if len(self.obstacles) == 0 or self._rows == 0:
+            return None
+        pred = self._predict(state, int(steps))
+        if pred is None:
+            return None
+        now = pred.positions[0] - pred.velocities[0] * self.dt
+        return PredictedObstacles(
+            dt=self.dt,
+            centres=pred.positions,
+            spread=np.nan_to_num(pred.position_std, nan=0.0),
+            radii=self.obstacles.radii,
+            observed=now,
+            margin=float(margin),
+            alpha=float(alpha),
+            names=tuple(self.obstacles.names),
+        )
+
+    def _predict(self, state: ObstacleState, steps: int):
+        """:func:`predict_obstacles` over ``steps`` steps, or None if no obstacle was seen
+        within the memory."""
+        recent = (self._step - self._last_seen) <= self.memory_steps
+        if not recent.any():
+            return None
         # All obstacles as one series (append-only, one forecaster call).
         hp = self._pos[: self._rows]
         hv = self._vel[: self._rows]
@@ -143,11 +179,11 @@ class ObstacleTracker:
             # statsmodels' fits on short noisy windows divide by zero in their diagnostics
             # (numerical, not a failure: failed fits are caught and counted).
             warnings.simplefilter("ignore", RuntimeWarning)
-            pred = predict_obstacles(
+            return predict_obstacles(
                 hp,
                 hv,
                 self.dt,
-                self.horizon,
+                steps,
                 physics_model=prior,
                 alpha=self.alpha,
                 forecaster=self.forecaster,
@@ -155,8 +191,3 @@ class ObstacleTracker:
                 joint_key="obstacles",
                 max_gap=self.memory_steps,
             )
-        # max_gap = the memory: obstacles not seen lately are already NaN (not hazards).
-        positions, std = pred.positions, pred.position_std
-        # The estimate of "now": one step back from the first predicted position.
-        now = positions[0] - pred.velocities[0] * self.dt
-        return Hazards(positions, std, self.obstacles.radii, now)

@@ -561,17 +561,35 @@ def problem_channels(
 
     Seamounts come from ``seamounts`` or the problem's ``seamounts`` attribute (none if it
     has neither); W_safe, z_nav and Δh_min default from ``problem.settings``
-    (:func:`default_w_safe`, :func:`default_nav_height`, the fleet's largest Δh_min).
+    (:func:`default_w_safe`, :func:`default_nav_height`, the fleet's largest Δh_min). A
+    problem with predicted moving obstacles (its ``moving`` attribute, a
+    :class:`~auvfleet.planning.moving.PredictedObstacles`) adds their footprints.
     """
     s = problem.settings
     if seamounts is None:
         seamounts = getattr(problem, "seamounts", None) or ()
+    nav = default_nav_height(s) if nav_height is None else float(nav_height)
+    altitude_min = float(np.max(s.altitude_min))
+    obstacles = None
+    moving = getattr(problem, "moving", None)
+    if moving is not None:
+        # Predicted moving obstacles are discs where the fleet would meet them (§3.1.3's
+        # prediction–correction; auvfleet.planning.moving).
+        names, centres, radii = moving.footprints(s.starts, s.goals, s.speeds)
+        static = channel_obstacles(problem.env, seamounts, nav, altitude_min)
+        obstacles = ChannelObstacles(
+            static.names + names,
+            static.kinds + ("cylinder",) * len(names),
+            np.concatenate([static.centers, centres]),
+            np.concatenate([static.half_sizes, np.stack([radii, radii], axis=1)]),
+        )
     return critical_channels(
         problem.env,
         seamounts,
         default_w_safe(s) if w_safe is None else float(w_safe),
-        nav_height=default_nav_height(s) if nav_height is None else float(nav_height),
-        altitude_min=float(np.max(s.altitude_min)),
+        nav_height=nav,
+        altitude_min=altitude_min,
+        obstacles=obstacles,
     )
 
 

@@ -216,6 +216,7 @@ def plan_fleet(
     seed: int = 0,
     params: dict[str, Any] | None = None,
     callback=None,
+    problem: FleetPathProblem | None = None,
 ) -> PlanResult:
     """Plan all AUVs of ``scenario`` jointly and judge the result independently.
 
@@ -232,11 +233,15 @@ def plan_fleet(
         Optimizer parameters overriding the scenario's (``particles``, ``iterations``, ...).
     callback : callable, optional
         ``callback(iteration, best_fitness)`` after every iteration (progress display).
+    problem : FleetPathProblem, optional
+        The problem of ``scenario`` in ``env`` when the caller has built it (e.g. with
+        predicted moving obstacles); :func:`problem_from_scenario` by default.
     """
     algorithm = algorithm or scenario.planner.algorithm
     resolved = resolve_params(scenario, algorithm, params or {})
     optimizer = get_optimizer(algorithm, **resolved)
-    problem = problem_from_scenario(scenario, env)
+    if problem is None:
+        problem = problem_from_scenario(scenario, env)
     rng = np.random.default_rng(seed)
     result = optimizer.minimize(problem, rng, callback=callback)
 

@@ -21,6 +21,7 @@ from auvfleet.planning.channels import (
     problem_channels,
     route_through_channels,
 )
+from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
@@ -65,6 +66,11 @@ class FleetPathProblem:
         S, samples per path.
     names : sequence of str, optional
         AUV names, for reports.
+    channel_weights : sequence of 3 float
+        (w1, w2, w3) of the boundary injection's channel score (§3.1.3).
+    moving : PredictedObstacles, optional
+        Moving obstacles predicted over the plan's horizon (a re-plan during a mission):
+        hard constraints at the samples' times, and discs of the channel search.
     """
 
     def __init__(
@@ -79,6 +85,7 @@ class FleetPathProblem:
         seamounts=(),
         density_max: float | None = None,
         channel_weights=DEFAULT_WEIGHTS,
+        moving: PredictedObstacles | None = None,
     ):
         self.env = env
         self.settings = settings
@@ -93,6 +100,8 @@ class FleetPathProblem:
         self.seamounts = tuple(seamounts)
         self.density_max = None if density_max is None else float(density_max)
         self.channel_weights = tuple(float(w) for w in channel_weights)
+        #: Predicted moving obstacles (a re-plan's forecast), scored at the samples' times.
+        self.moving = moving
         direction = settings.goals - settings.starts
         self._direction = direction / np.maximum(
             np.linalg.norm(direction, axis=1, keepdims=True), 1e-12
@@ -132,7 +141,15 @@ class FleetPathProblem:
         route (0 when none has): the density ratio that sets N_boundary (§3.1.3) counts
         listed obstacles only, and left such AUVs two bound-vertex particles."""
         routed = any(r is not None for r in self.terrain_routes.routes)
-        return ROUTED_SHARE if routed else 0.0
+        return ROUTED_SHARE if routed or self._moving_conflicts else 0.0
+
+    @cached_property
+    def _moving_conflicts(self) -> bool:
+        """Whether a predicted moving obstacle meets an AUV's straight line."""
+        if self.moving is None:
+            return False
+        s = self.settings
+        return bool(self.moving.conflicts(s.starts, s.goals, s.speeds).shape[0])
 
     def boundary_candidates(self, count: int, rng: np.random.Generator) -> np.ndarray:
         """(count, n_var) decision vectors routed through the critical channels (§3.1.3).
@@ -147,6 +164,15 @@ class FleetPathProblem:
             self, count, rng, self.channel_weights, channels=self.channels
         )
         X = injection.X
+        if count and self._moving_conflicts:
+            # Half the particles pass the predicted conflicts on one side or the other.
+            s = self.settings
+            detour = self.moving.detour_knots(
+                s.starts, s.goals, s.speeds, self.model.n_knots, count, rng
+            )
+            take = np.arange(count) % 2 == 1
+            X = X.copy()
+            X[take] = np.clip(detour[take].reshape(int(take.sum()), -1), self.lower, self.upper)
         routes = self.terrain_routes
         if count == 0 or all(r is None for r in routes.routes):
             return X
@@ -275,6 +301,14 @@ class FleetPathProblem:
             )
         else:
             pair[:] = (0.0, 0.0, np.inf, 0.0, 0.0)
+        if self.moving is not None:
+            # Hard where a sample comes within radius + σ + margin of a predicted obstacle
+            # at the time the AUV is there, a threat in the band beyond, as for solids.
+            close, short, threat, least = self.moving.scores(paths, t_node)
+            out[..., 5] += close
+            out[..., 6] += short
+            out[..., 3] += threat
+            out[..., 7] = np.minimum(out[..., 7], least)
         arrival = out[..., 4]
         targets = s.arrival_targets[None, :]
         timeliness = np.where(np.isnan(targets), 0.0, np.abs(arrival - targets))
@@ -371,8 +405,15 @@ def _flyability(auvs) -> dict[str, np.ndarray]:
     }
 
 
-def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProblem:
-    """The planning problem of ``scenario`` in its environment ``env``."""
+def problem_from_scenario(
+    scenario: Scenario,
+    env: Environment,
+    *,
+    moving: PredictedObstacles | None = None,
+    channel_weights=DEFAULT_WEIGHTS,
+) -> FleetPathProblem:
+    """The planning problem of ``scenario`` in its environment ``env`` (with predicted
+    moving obstacles and channel-score weights, see :class:`FleetPathProblem`)."""
     resolution = path_resolution(scenario, env)
     return FleetPathProblem(
         env,
@@ -384,4 +425,6 @@ def problem_from_scenario(scenario: Scenario, env: Environment) -> FleetPathProb
         density_ratio=env.global_density / scenario.density_max,
         seamounts=scenario.seamounts,
         density_max=scenario.density_max,
+        channel_weights=channel_weights,
+        moving=moving,
     )

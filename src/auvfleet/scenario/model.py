@@ -435,6 +435,12 @@ class Mission(_Section):
     replan_iterations: PositiveInt = 40
     max_replans: Annotated[int, Strict(), Field(ge=0)] = 10
     """Re-plans allowed per AUV and mission."""
+    replan_horizon: PositiveFloat = 30.0
+    """Horizon of the moving obstacles' forecast a re-plan is given [s]."""
+    replan_prediction: Annotated[bool, Strict()] = True
+    """Re-plans see the moving obstacles' forecast, and an AUV whose remaining route is
+    predicted to meet one within the horizon re-plans; off: re-plans see the static scene
+    and only deviation or lack of progress trigger them."""
     sensor_noise: Annotated[tuple[NonNegativeFloat, NonNegativeFloat], Strict(False)] = (
         0.1,
         0.05,
