@@ -39,18 +39,19 @@ def main() -> None:
         print(f"### {name} (d_safe = {d_safe} m, {n_obs} moving obstacles)\n")
         print(
             "| seed | plan | reached | collisions | min separation | min clearance "
-            "| min altitude | min obstacle gap | max deviation | replans | recoveries "
-            "| sim time | wall |"
+            "| min altitude | min obstacle gap | max deviation | replans (predicted) "
+            "| speed corrections | weight adaptations | recoveries | sim time | wall |"
         )
-        print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         reached_all = collisions = below_d_safe = infeasible = 0
         kinds: Counter = Counter()
         min_sep = float("inf")
+        acts: Counter = Counter()
         for seed in range(args.seeds):
             plan = plan_fleet(scenario, env, algorithm=args.algorithm, seed=seed)
             if not plan.feasible:
                 infeasible += 1
-                print(f"| {seed} | infeasible | – | – | – | – | – | – | – | – | – | – | – |")
+                print(f"| {seed} | infeasible |{' – |' * 13}")
                 continue
             r = run_mission(scenario, env, plan, seed=seed, algorithm=args.algorithm)
             m = r.metrics
@@ -60,11 +61,14 @@ def main() -> None:
             kinds.update(c.kind for c in r.collisions)
             below_d_safe += m["min_separation"] < d_safe
             min_sep = min(min_sep, m["min_separation"])
+            for key in ("replans", "predicted_replans", "speed_corrections", "weight_adaptations"):
+                acts[key] += m[key]
             print(
                 f"| {seed} | feasible | {n_reached}/{len(r.reached)} | {len(r.collisions)} "
                 f"| {m['min_separation']:.2f} m | {m['min_clearance']:.2f} m "
                 f"| {m['min_altitude']:.2f} m | {m['min_obstacle_distance']:.2f} m "
-                f"| {m['max_deviation']:.1f} m | {m['replans']} | {m['recoveries']} "
+                f"| {m['max_deviation']:.1f} m | {m['replans']} ({m['predicted_replans']}) "
+                f"| {m['speed_corrections']} | {m['weight_adaptations']} | {m['recoveries']} "
                 f"| {m['sim_time']:.0f} s | {m['wall_time']:.1f} s |",
                 flush=True,
             )
@@ -73,7 +77,10 @@ def main() -> None:
             f"\n**{name}**: {collisions} collisions ({kinds_text}); every AUV reached its goal "
             f"in {reached_all}/{args.seeds - infeasible} missions; least separation "
             f"{min_sep:.2f} m ({below_d_safe} missions below d_safe); infeasible plans "
-            f"{infeasible}/{args.seeds}.\n",
+            f"{infeasible}/{args.seeds}. Mechanisms that acted: {acts['replans']} re-plans "
+            f"({acts['predicted_replans']} with the obstacles' forecast), "
+            f"{acts['speed_corrections']} speed corrections, {acts['weight_adaptations']} "
+            "channel-weight adaptations.\n",
             flush=True,
         )
 

@@ -148,6 +148,7 @@ def best_candidate(
     reach,
     dt,
     collab_weight,
+    d_floor,
 ):  # pragma: no cover - jit
     """Index of the admissible candidate of least weighted, normalised cost (−1 if none).
 
@@ -157,6 +158,11 @@ def best_candidate(
     differences that do not matter (a turn of 0.01 rad per step would weigh as much as
     heading for the goal or away from it). One compiled pass instead of ~30 numpy calls
     per decision.
+
+    ``d_floor`` [m] is the distance to the goal the rollout leaves at the reference speed
+    straight towards it: the goal term counts progress only up to it, so that speeding
+    past the reference speed buys nothing (the energy term charges it), and the choice of
+    speed does not flip between near-tied candidates from step to step.
     """
     n_c, steps = ctrl.shape[0], ctrl.shape[1]
     costs = np.empty((5, n_c))
@@ -170,7 +176,8 @@ def best_candidate(
         bearing = math.atan2(gy, gx)
         err = (head_end[c] - bearing) % (2.0 * math.pi)
         err = min(err, 2.0 * math.pi - err)
-        costs[0, c] = err / math.pi + math.sqrt(gx * gx + gy * gy + gz * gz) / reach
+        left = max(math.sqrt(gx * gx + gy * gy + gz * gz), d_floor)
+        costs[0, c] = err / math.pi + left / reach
         costs[1, c] = max(1.0 / (max(d_min[c], 0.0) + eps) - cut, 0.0)
         smooth = 0.0
         energy = 0.0

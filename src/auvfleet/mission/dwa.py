@@ -557,6 +557,9 @@ def dwa_step(
         reach,
         float(dt),
         cfg.collab_weight if band else 0.0,
+        # The goal term counts progress up to the reference speed's (kernel's notes):
+        # without it, 1.75 and 2 m/s tied with the cruise speed and the speed chattered.
+        max(float(_norm(to_goal)) - v_ref * steps * dt, 0.0),
     )
     best = score(admissible, *rest)
     control = r.first[best].copy()
