@@ -51,6 +51,8 @@ _MOTION, _SENSING, _REPLAN = range(3)
 _DENSITY_EVERY = 8
 # Steps between checks of each AUV's remaining route against the obstacles' forecast.
 _CONFLICT_EVERY = 10
+# Longest detour a re-plan for a predicted conflict may add, in units of d_safe.
+_DETOUR_LIMIT = 4.0
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
@@ -238,6 +240,7 @@ def run_mission(
     predicted_replans = np.zeros(M, dtype=np.int64)
     adaptations = np.zeros(M, dtype=np.int64)
     corrections = np.zeros(M, dtype=np.int64)
+    handled: list[set[str]] = [set() for _ in range(M)]
 
     rows_t, rows_pos, rows_head, rows_speed, rows_active = [], [], [], [], []
     rows_obs, rows_dsafe, rows_seg = [], [], []
@@ -395,7 +398,16 @@ def run_mission(
                 forecast_made = True
             conflict = None
             if forecast is not None and not (stuck or strayed) and step % _CONFLICT_EVERY == 0:
-                conflict = _route_conflict(route, best_arc[m], limits[m].cruise_speed, forecast)
+                met = _route_conflict(
+                    route, best_arc[m], limits[m].cruise_speed, forecast, 0.5 * ms.replan_horizon
+                )
+                # Once per obstacle and AUV until that conflict clears: the local planner
+                # handles what a re-plan could not.
+                if met is None:
+                    handled[m].clear()
+                elif met not in handled[m]:
+                    conflict = met
+                    handled[m].add(met)
             if not (stuck or strayed or conflict):
                 continue
             last_replan_t[m] = t
@@ -411,12 +423,25 @@ def run_mission(
                 forecast=forecast,
                 weights=channel_weights[m],
             )
-            why = "stuck" if stuck else f"deviation {dev:.1f} m" if strayed else conflict
+            why = (
+                "stuck"
+                if stuck
+                else f"deviation {dev:.1f} m"
+                if strayed
+                else f"predicted conflict with {conflict}"
+            )
             if forecast is not None:
                 why += f"; forecast of {int(np.isfinite(forecast.observed[:, 0]).sum())} obstacles"
             if not new_route.feasible:
                 if new_route.predicted_conflicts:
                     why += f"; {new_route.predicted_conflicts} predicted conflicts"
+                events.append({"t": t, "auv": names[m], "event": "replan_failed", "detail": why})
+                continue
+            longer = _length(new_route.points) - (route.length - best_arc[m])
+            if conflict and longer > _DETOUR_LIMIT * scenario.safety.d_safe:
+                # A way round an obstacle that is still ahead is worth a detour of a few
+                # d_safe, not a new route: the local planner yields to it instead.
+                why += f"; {longer:.0f} m longer, kept the route"
                 events.append({"t": t, "auv": names[m], "event": "replan_failed", "detail": why})
                 continue
             replans[m] += 1
@@ -538,21 +563,26 @@ def run_mission(
     )
 
 
-def _route_conflict(route: _Route, arc0: float, speed: float, forecast) -> str | None:
-    """Whether the rest of ``route``, flown from arc length ``arc0`` [m] at ``speed``
-    [m/s], comes within radius + σ + margin of a predicted obstacle over the forecast:
-    "predicted conflict with <name>", or None."""
-    tau = forecast.times
+def _route_conflict(
+    route: _Route, arc0: float, speed: float, forecast, within: float
+) -> str | None:
+    """The obstacle the rest of ``route``, flown from arc length ``arc0`` [m] at
+    ``speed`` [m/s], is predicted to run into within ``within`` seconds — its centre
+    closer than radius + σ, a collision course — or None."""
+    tau = forecast.times[forecast.times <= within]
     arc = np.minimum(arc0 + speed * tau, route.length)
     pts = np.stack([np.interp(arc, route.arc, route.points[:, c]) for c in range(3)], -1)
     centre, reach = forecast.at(tau)  # (K, N, 3), (K, N)
     gap = np.linalg.norm(pts[:, None] - centre, axis=-1) - reach
     gap = np.nan_to_num(gap, nan=np.inf).min(axis=0)  # per obstacle
     j = int(np.argmin(gap)) if gap.size else -1
-    if j < 0 or gap[j] >= forecast.margin:
+    if j < 0 or gap[j] >= 0.0:
         return None
-    name = forecast.names[j] if j < len(forecast.names) else f"moving-{j + 1}"
-    return f"predicted conflict with {name}"
+    return forecast.names[j] if j < len(forecast.names) else f"moving-{j + 1}"
+
+
+def _length(points: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
 def _least_separation(positions: np.ndarray) -> np.ndarray:
