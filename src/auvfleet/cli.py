@@ -118,6 +118,16 @@ def _parser() -> argparse.ArgumentParser:
         "--out", default=None, metavar="DIR", help="where to write (default: DIR itself)"
     )
 
+    view = sub.add_parser(
+        "view",
+        help="write mission.html (or plan.html), the interactive 3-D viewer, from a folder "
+        "that run (or plan) wrote",
+    )
+    view.add_argument("folder", metavar="DIR", help="a folder written by run or plan")
+    view.add_argument(
+        "--out", default=None, metavar="FILE", help="file to write (default: DIR/mission.html)"
+    )
+
     from auvfleet.reproduce.run import CHOICES
 
     rep = sub.add_parser(
@@ -748,6 +758,7 @@ def _cmd_run(args) -> int:
             colours=auv_colours(scenario),
         )
         written += figures
+        written += _write_viewer(out)
     _print_mission_summary(result, time.perf_counter() - wall0)
     for path in written:
         print(f"wrote          {path}")
@@ -786,6 +797,29 @@ def _cmd_export(args) -> int:
 
     for path in _mission_files(export_folder, args.folder, args.out):
         print(f"wrote          {path}")
+    return EXIT_OK
+
+
+def _write_viewer(out: Path) -> list[Path]:
+    """``mission.html`` of a finished run; a failure to write it is said on stderr and
+    does not change the run's result (its files are all written already)."""
+    from auvfleet.viz.mission_html import view_folder
+
+    try:
+        return [view_folder(out)]
+    except Exception as exc:  # the viewer must never hide the mission's outcome
+        print(f"note: mission.html not written: {exc}", file=sys.stderr)
+        return []
+
+
+def _cmd_view(args) -> int:
+    """Write the viewer page of an existing result folder."""
+    from auvfleet.viz.mission_html import FolderError, view_folder
+
+    try:
+        print(f"wrote          {view_folder(args.folder, args.out)}")
+    except FolderError as exc:
+        raise UsageError(str(exc)) from None
     return EXIT_OK
 
 
@@ -961,6 +995,7 @@ def main(argv: list[str] | None = None) -> int:
         "run": _cmd_run,
         "reproduce": _cmd_reproduce,
         "export": _cmd_export,
+        "view": _cmd_view,
     }
     try:
         return handlers[args.command](args)

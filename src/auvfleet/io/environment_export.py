@@ -86,13 +86,14 @@ def write_environment_npz(path: str | Path, env: Environment) -> None:
     """Write ``environment.npz`` atomically.
 
     Arrays: ``terrain_x`` (nx,), ``terrain_y`` (ny,), ``terrain_z`` (ny, nx) heights with
-    the forced obstacle heights; ``current_x``, ``current_y``, ``current_layers_z``,
+    the forced obstacle heights, ``terrain_seabed`` (ny, nx) the seabed H(x, y) alone (what
+    an AUV's altitude is measured from); ``current_x``, ``current_y``, ``current_layers_z``,
     ``current_t``, ``current_u``, ``current_v`` with shape (nt, nlayers, ny, nx).
 
-    The axes are float64. ``terrain_z`` is float32 (7 significant digits: 0.01 mm at
-    100 m). ``current_u`` and ``current_v`` are float32 rounded to 0.1 mm/s — far below
-    any current a vehicle can feel, and the rounded values compress: the default
-    scenario's file is 7 MB instead of 25 MB in float64 (12 MB in float32 unrounded).
+    The axes are float64. ``terrain_z`` and ``terrain_seabed`` are float32 (7 significant
+    digits: 0.01 mm at 100 m). ``current_u`` and ``current_v`` are float32 rounded to
+    0.1 mm/s — far below any current a vehicle can feel, and the rounded values compress:
+    the default scenario's file is 7 MB instead of 25 MB in float64 (12 MB in float32 unrounded).
     """
     snaps = env.current_field.snapshots()
 
@@ -103,6 +104,7 @@ def write_environment_npz(path: str | Path, env: Environment) -> None:
         "terrain_x": env.terrain.x,
         "terrain_y": env.terrain.y,
         "terrain_z": env.elevation().astype(np.float32),
+        "terrain_seabed": env.terrain.heights.astype(np.float32),
         "current_x": snaps["x"],
         "current_y": snaps["y"],
         "current_layers_z": snaps["layers_z"],

@@ -1,0 +1,744 @@
+"""The mission viewer: ``mission.html`` (and ``plan.html``), one self-contained plotly page.
+
+:func:`view_folder` reads a result folder back (:mod:`auvfleet.io.result_folder`: the
+files alone, no scenario) and writes one HTML file that opens offline — plotly's
+JavaScript is embedded — in any browser:
+
+- the seabed as a surface coloured by depth (cmocean ``deep``, as in the PNGs), the
+  solids (cylinders and cuboids from below the seabed to their tops);
+- per AUV, in its colour of every auvfleet figure, the global path (dashed) and the
+  executed track; hovering a track shows AUV, t, depth, speed and altitude (and latitude,
+  longitude in a geo scenario); one legend entry per AUV toggles all of its traces;
+- the moving obstacles as spheres of their true radius, with their tracks;
+- a time slider with play / pause that moves every AUV and obstacle together;
+- the current of each layer as arrows (cones at the layer's height, at t = 0), hidden
+  until chosen in the "currents" menu or the legend.
+
+A folder with ``plan.json`` only gives ``plan.html``: the planned paths (over the seabed
+and solids when ``environment.json`` and ``environment.npz`` are there), no time slider.
+
+Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
+
+- the seabed surface has at most :data:`MAX_SURFACE` × :data:`MAX_SURFACE` nodes (every
+  k-th node of the terrain grid, k = ceil(max(nx, ny) / MAX_SURFACE), edges kept);
+- the slider has at most :data:`MAX_FRAMES` frames: one every s-th step of the mission's
+  trace, s = ceil(steps / MAX_FRAMES) (the default mission: 268 steps of 0.5 s, a frame
+  every 1 s), and the last step; a frame holds the AUVs' and obstacles' positions at
+  that step exactly as ``trajectories.csv`` / ``obstacles.csv`` give them (an AUV that
+  has arrived stays at its last row);
+- a track shows at most :data:`MAX_TRACK_POINTS` points per AUV (every s-th row and the
+  last); a sphere is an icosphere of 42 vertices; at most :data:`MAX_ARROWS` ×
+  :data:`MAX_ARROWS` arrows per current layer; coordinates are rounded to 1 cm.
+
+The default mission's ``mission.html`` is about 5.5 MB (``benchmarks/bench_viewer.py``).
+Frame and units follow docs/model.md: ENU, z up, metres, seconds; depth = z_surface − z.
+"""
+
+from __future__ import annotations
+
+import math
+from html import escape as html_escape
+from pathlib import Path
+from typing import Any
+
+import cmocean
+import numpy as np
+import plotly.io as pio
+
+from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.result_folder import (
+    EnvironmentData,
+    FolderError,
+    MissionFolder,
+    PlanFolder,
+    read_mission_folder,
+    read_plan_folder,
+)
+from auvfleet.scenario.geo import document_frame
+from auvfleet.viz.environment_figures import _AUV_COLOURS
+
+__all__ = [
+    "DIV_ID",
+    "MAX_ARROWS",
+    "MAX_FRAMES",
+    "MAX_SURFACE",
+    "MAX_TRACK_POINTS",
+    "FolderError",
+    "frame_steps",
+    "mission_figure",
+    "plan_figure",
+    "view_folder",
+    "write_html",
+]
+
+#: Seabed surface nodes per side, at most.
+MAX_SURFACE = 120
+#: Slider frames, at most.
+MAX_FRAMES = 150
+#: Points drawn per executed track, at most.
+MAX_TRACK_POINTS = 1500
+#: Current arrows per side of a layer, at most.
+MAX_ARROWS = 12
+#: The id of the plot's ``<div>`` (what a script or test finds the figure by).
+DIV_ID = "auvfleet-mission"
+
+_CYLINDER = "#d7301f"
+_CUBOID = "#f0a35e"
+_DYNAMIC = "#e7298a"
+_SCENE_BG = "#e8eef3"
+_BOX_FACES = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 5, 1], [0, 4, 5]]
+_BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
+
+
+def view_folder(folder: str | Path, out: str | Path | None = None) -> Path:
+    """Write the viewer page of a result folder; returns the file written.
+
+    Parameters
+    ----------
+    folder : path
+        A folder ``auvfleet run`` wrote (``result.json`` and the files beside it): gives
+        ``mission.html``; or one holding ``plan.json`` (``auvfleet plan``): ``plan.html``.
+    out : path, optional
+        The file to write (default ``folder/mission.html`` or ``folder/plan.html``).
+
+    Raises
+    ------
+    FolderError
+        A needed file missing or unreadable (one line, naming it).
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FolderError(f"{folder}: not a directory")
+    if (folder / "result.json").is_file():
+        fig = mission_figure(read_mission_folder(folder))
+        default = "mission.html"
+    else:
+        fig = plan_figure(read_plan_folder(folder))
+        default = "plan.html"
+    target = folder / default if out is None else Path(out)
+    write_html(target, fig)
+    return target
+
+
+def write_html(path: str | Path, fig: dict[str, Any]) -> None:
+    """Write ``fig`` (a plotly figure as a dict) as a self-contained HTML page, atomically.
+
+    Raises
+    ------
+    FolderError
+        When the target cannot be written.
+    """
+    html = pio.to_html(
+        fig,
+        include_plotlyjs=True,
+        full_html=True,
+        div_id=DIV_ID,
+        auto_play=False,
+        validate=False,
+        default_width="100%",
+        default_height="100vh",
+        config={"responsive": True, "displaylogo": False, "scrollZoom": True},
+    )
+    title = html_escape(str(fig.get("layout", {}).get("title", {}).get("text", "auvfleet")))
+    html = html.replace("<head>", f"<head>\n    <title>{title}</title>", 1)
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(path, html)
+    except OSError as exc:
+        raise FolderError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+# --- the figures ---------------------------------------------------------------------
+
+
+def mission_figure(data: MissionFolder) -> dict[str, Any]:
+    """The plotly figure (a dict) of a mission folder: traces, frames, slider, menus.
+
+    Every trace carries ``meta`` = ``{"role": ..., "name": ...}``: roles ``seabed``,
+    ``solid``, ``global`` / ``track`` / ``auv`` (an AUV's global path, executed track and
+    moving marker), ``obstacle-track`` / ``obstacle`` (a moving obstacle's track and
+    sphere), ``current`` (one layer's arrows).
+    """
+    plan, env = data.plan, data.environment
+    z_surface = float(plan["z_surface"])
+    frame = document_frame(plan.get("geo"))
+    names = list(data.tracks)
+    colours = _colours(plan)
+    traces: list[dict[str, Any]] = [_seabed_trace(env, z_surface, frame)]
+    traces += _solid_traces(env.doc, z_surface)
+    times = _frame_times(data)
+    steps = frame_steps(times.size)
+    frame_t = times[steps]
+    animated: list[int] = []
+    frame_data: list[list[dict[str, Any]]] = [[] for _ in steps]
+    geo = frame is not None
+    for name in names:
+        track = data.tracks[name]
+        altitude = track["z"] - env.seabed_at(track["x"], track["y"])
+        depth = track["depth"] if "depth" in track else z_surface - track["z"]
+        custom = np.column_stack(
+            [track["t"], depth, track["speed"], altitude]
+            + ([track["lat"], track["lon"]] if geo and "lat" in track else [])
+        )
+        path = _path_of(plan, name)
+        traces.append(_global_trace(name, path, colours[name], z_surface, env, frame))
+        rows = _stride(track["t"].size, MAX_TRACK_POINTS)
+        traces.append(
+            {
+                "type": "scatter3d",
+                "mode": "lines",
+                "name": name,
+                "legendgroup": name,
+                "meta": {"role": "track", "name": name},
+                "x": _r(track["x"][rows]),
+                "y": _r(track["y"][rows]),
+                "z": _r(track["z"][rows]),
+                "customdata": _r(custom[rows], 5),
+                "line": {"color": colours[name], "width": 5},
+                "hovertemplate": _hover(name, geo and custom.shape[1] > 4),
+            }
+        )
+        # The drawn position at each frame: the row at that time, or the last before it
+        # (an AUV that arrived stays where it stopped).
+        at = np.clip(np.searchsorted(track["t"], frame_t, side="right") - 1, 0, None)
+        animated.append(len(traces))
+        for f, k in enumerate(at):
+            frame_data[f].append(
+                {
+                    "x": [float(track["x"][k])],
+                    "y": [float(track["y"][k])],
+                    "z": [float(track["z"][k])],
+                    "customdata": [_r(custom[k], 5)],
+                }
+            )
+        traces.append(
+            {
+                "type": "scatter3d",
+                "mode": "markers",
+                "name": name,
+                "legendgroup": name,
+                "showlegend": False,
+                "meta": {"role": "auv", "name": name},
+                **frame_data[0][-1],
+                "marker": {
+                    "size": 7,
+                    "color": colours[name],
+                    "line": {"color": "#1b1b1b", "width": 2},
+                },
+                "hovertemplate": _hover(name, geo and custom.shape[1] > 4),
+            }
+        )
+    radii = {d["name"]: float(d["radius"]) for d in env.doc.get("dynamic_obstacles", [])}
+    unit, faces = icosphere()
+    for name, obs in data.obstacles.items():
+        traces.append(
+            {
+                "type": "scatter3d",
+                "mode": "lines",
+                "name": name,
+                "legendgroup": name,
+                "showlegend": False,
+                "meta": {"role": "obstacle-track", "name": name},
+                "x": _r(obs["x"][steps]),
+                "y": _r(obs["y"][steps]),
+                "z": _r(obs["z"][steps]),
+                "line": {"color": _DYNAMIC, "width": 2, "dash": "dot"},
+                "hoverinfo": "skip",
+            }
+        )
+        at = np.clip(np.searchsorted(obs["t"], frame_t, side="right") - 1, 0, None)
+        animated.append(len(traces))
+        for f, k in enumerate(at):
+            centre = np.array([obs["x"][k], obs["y"][k], obs["z"][k]])
+            vertices = centre + radii[name] * unit
+            frame_data[f].append(
+                {"x": _r(vertices[:, 0]), "y": _r(vertices[:, 1]), "z": _r(vertices[:, 2])}
+            )
+        traces.append(
+            {
+                "type": "mesh3d",
+                "name": name,
+                "legendgroup": name,
+                "showlegend": True,
+                "meta": {"role": "obstacle", "name": name, "radius": radii[name]},
+                **frame_data[0][-1],
+                "i": faces[:, 0].tolist(),
+                "j": faces[:, 1].tolist(),
+                "k": faces[:, 2].tolist(),
+                "color": _DYNAMIC,
+                "opacity": 0.85,
+                "flatshading": False,
+                "lighting": {"ambient": 0.5, "diffuse": 0.8, "specular": 0.3},
+                "hovertemplate": f"<b>{name}</b> (moving, r {radii[name]:g} m)<extra></extra>",
+            }
+        )
+    currents = _current_traces(env, z_surface)
+    first_current = len(traces)
+    traces += currents
+    frames = [
+        {"name": _label(t), "data": frame_data[f], "traces": animated}
+        for f, t in enumerate(frame_t)
+    ]
+    mission = data.mission
+    reached = sum(bool(v) for v in (mission.get("reached") or {}).values())
+    verdict = "SUCCESS" if mission.get("success") else "FAILED"
+    title = (
+        f"Mission of '{plan.get('scenario', '?')}' ({plan.get('algorithm', '?')}, seed "
+        f"{plan.get('seed', '?')}): {verdict}, {reached} of {len(names)} AUVs reached their "
+        f"goals, {len(mission.get('collisions') or [])} collisions"
+    )
+    dt = float(np.median(np.diff(times))) if times.size > 1 else 0.0
+    layout = _layout(env.doc["domain"], title)
+    layout["sliders"] = [_slider(frame_t, dt * _step(times.size))]
+    layout["updatemenus"] = [_play_menu()]
+    if currents:
+        layout["updatemenus"].append(_current_menu(currents, first_current))
+    return {"data": traces, "layout": layout, "frames": frames}
+
+
+def plan_figure(data: PlanFolder) -> dict[str, Any]:
+    """The plotly figure (a dict) of a plan folder: the planned paths with hover (AUV, t,
+    depth, speed, altitude when the seabed is known), over the seabed and solids when the
+    folder holds the environment files."""
+    plan, env = data.plan, data.environment
+    z_surface = float(plan["z_surface"])
+    frame = document_frame(plan.get("geo"))
+    colours = _colours(plan)
+    traces: list[dict[str, Any]] = []
+    if env is not None:
+        traces.append(_seabed_trace(env, z_surface, frame))
+        traces += _solid_traces(env.doc, z_surface)
+    for p in plan["paths"]:
+        name = str(p["auv"])
+        trace = _global_trace(name, p, colours[name], z_surface, env, frame)
+        trace.update(showlegend=True, line={"color": colours[name], "width": 5})
+        traces.append(trace)
+    verdict = "feasible" if plan.get("feasible") else "INFEASIBLE"
+    title = (
+        f"Plan of '{plan.get('scenario', '?')}' ({plan.get('algorithm', '?')}, seed "
+        f"{plan.get('seed', '?')}): {verdict}"
+        + ("" if env is not None else " — no environment files in the folder: paths only")
+    )
+    if env is not None:
+        domain = env.doc["domain"]
+    else:
+        pts = np.concatenate([np.asarray(p["points"], float).reshape(-1, 3) for p in plan["paths"]])
+        domain = {a: [float(pts[:, i].min()), float(pts[:, i].max())] for i, a in enumerate("xyz")}
+        domain["z"][1] = z_surface
+    layout = _layout(domain, title)
+    if env is not None:
+        currents = _current_traces(env, z_surface)
+        if currents:
+            layout["updatemenus"] = [_current_menu(currents, len(traces))]
+            traces += currents
+    return {"data": traces, "layout": layout}
+
+
+# --- pieces ------------------------------------------------------------------------------
+
+
+def frame_steps(n: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
+    """Trace steps shown as slider frames: every s-th of ``n`` steps, s = ceil(n /
+    max_frames), and the last one; at most ``max_frames`` + 1."""
+    if n <= 0:
+        return np.zeros(0, dtype=np.int64)
+    steps = np.arange(0, n, _step(n, max_frames))
+    return steps if steps[-1] == n - 1 else np.append(steps, n - 1)
+
+
+def _step(n: int, max_frames: int = MAX_FRAMES) -> int:
+    return max(1, math.ceil(n / max_frames))
+
+
+def _stride(n: int, max_points: int) -> np.ndarray:
+    return frame_steps(n, max_points)
+
+
+def _frame_times(data: MissionFolder) -> np.ndarray:
+    """Every trace time: ``obstacles.csv`` has one row per obstacle per step; without
+    obstacles, the times at which any AUV has a row."""
+    for obs in data.obstacles.values():
+        return obs["t"]
+    return np.unique(np.concatenate([t["t"] for t in data.tracks.values()]))
+
+
+def _label(t: float) -> str:
+    return f"{t:.1f}"
+
+
+def _r(a, decimals: int = 2) -> list:
+    """Rounded to ``decimals`` as plain lists (1 cm for coordinates): a smaller page; NaN
+    (an empty CSV field, an unknown altitude) becomes null, so the page is strict JSON."""
+    a = np.round(np.asarray(a, dtype=np.float64), decimals)
+    bad = ~np.isfinite(a)
+    if not bad.any():
+        return a.tolist()
+    out = a.astype(object)
+    out[bad] = None
+    return out.tolist()
+
+
+def _colours(plan: dict[str, Any]) -> dict[str, str]:
+    """AUV name → colour: the fleet order of the plan, as every auvfleet figure."""
+    return {str(p["auv"]): _AUV_COLOURS[i % len(_AUV_COLOURS)] for i, p in enumerate(plan["paths"])}
+
+
+def _path_of(plan: dict[str, Any], name: str) -> dict[str, Any]:
+    return next(p for p in plan["paths"] if str(p["auv"]) == name)
+
+
+def _hover(name: str, geo: bool, altitude: bool = True) -> str:
+    lines = [
+        f"<b>{name}</b>",
+        "t %{customdata[0]:.1f} s",
+        "depth %{customdata[1]:.1f} m",
+        "speed %{customdata[2]:.2f} m/s",
+    ]
+    if altitude:
+        lines.append("altitude %{customdata[3]:.1f} m")
+    if geo:
+        lines.append("lat %{customdata[4]:.5f}°, lon %{customdata[5]:.5f}°")
+    return "<br>".join(lines) + "<extra></extra>"
+
+
+def _colourscale(cmap, n: int = 16) -> list[list]:
+    """A matplotlib / cmocean colormap as a plotly colorscale of ``n`` stops."""
+    stops = np.linspace(0.0, 1.0, n)
+    return [
+        [float(s), "rgb({},{},{})".format(*(round(255 * c) for c in cmap(s)[:3]))] for s in stops
+    ]
+
+
+def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, Any]:
+    ny, nx = env.seabed.shape
+    iy = frame_steps(ny, MAX_SURFACE - 1)
+    ix = frame_steps(nx, MAX_SURFACE - 1)
+    z = env.seabed[np.ix_(iy, ix)]
+    x, y = env.terrain_x[ix], env.terrain_y[iy]
+    depth = z_surface - z
+    trace: dict[str, Any] = {
+        "type": "surface",
+        "name": "seabed",
+        "meta": {"role": "seabed", "shape": [int(iy.size), int(ix.size)]},
+        "x": _r(x),
+        "y": _r(y),
+        "z": _r(z),
+        "surfacecolor": _r(depth, 1),
+        "colorscale": _colourscale(cmocean.cm.deep),
+        "cmin": float(np.floor(depth.min())),
+        "cmax": float(np.ceil(depth.max())),
+        "colorbar": {"title": {"text": "depth [m]"}, "len": 0.6, "x": 1.0, "y": 0.5},
+        "hovertemplate": "seabed<br>x %{x:.0f} m, y %{y:.0f} m<br>depth %{surfacecolor:.1f} m"
+        "<extra></extra>",
+        "lighting": {"ambient": 0.6, "diffuse": 0.7, "roughness": 0.9, "specular": 0.05},
+        "contours": {"z": {"show": False}},
+    }
+    if frame is not None:
+        gx, gy = np.meshgrid(x, y)
+        lat, lon = frame.to_geodetic(gx, gy)
+        trace["customdata"] = np.round(np.dstack([lat, lon]), 5).tolist()
+        trace["hovertemplate"] = (
+            "seabed<br>lat %{customdata[0]:.5f}°, lon %{customdata[1]:.5f}°"
+            "<br>depth %{surfacecolor:.1f} m<extra></extra>"
+        )
+    return trace
+
+
+def _solid_traces(doc: dict[str, Any], z_surface: float) -> list[dict[str, Any]]:
+    """One mesh per cylinder and cuboid, from the domain's floor to the solid's top."""
+    z0 = float(doc["domain"]["z"][0])
+    out = []
+    solids = [("cylinder", c) for c in doc.get("cylinders", [])]
+    solids += [("cuboid", c) for c in doc.get("cuboids", [])]
+    for i, (kind, s) in enumerate(solids):
+        top = float(s["height"])
+        if kind == "cylinder":
+            n = 32
+            a = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+            cx, cy = s["center"]
+            ring_x = cx + s["radius"] * np.cos(a)
+            ring_y = cy + s["radius"] * np.sin(a)
+            x = np.concatenate([ring_x, ring_x, [cx, cx]])
+            y = np.concatenate([ring_y, ring_y, [cy, cy]])
+            z = np.concatenate([np.full(n, z0), np.full(n, top), [z0, top]])
+            j = np.arange(n)
+            nxt = (j + 1) % n
+            tri = np.concatenate(
+                [
+                    np.column_stack([j, nxt, n + j]),
+                    np.column_stack([nxt, n + nxt, n + j]),
+                    np.column_stack([np.full(n, 2 * n + 1), n + j, n + nxt]),
+                    np.column_stack([np.full(n, 2 * n), nxt, j]),
+                ]
+            )
+            colour = _CYLINDER
+        else:
+            (x0, y0), (lx, ly) = s["corner"], s["size"]
+            x = np.array([x0, x0 + lx, x0 + lx, x0] * 2)
+            y = np.array([y0, y0, y0 + ly, y0 + ly] * 2)
+            z = np.array([z0] * 4 + [top] * 4)
+            # Bottom, top, then the four sides (two triangles each).
+            tri = np.array(_BOX_FACES)
+            colour = _CUBOID
+        out.append(
+            {
+                "type": "mesh3d",
+                "name": "solids",
+                "legendgroup": "solids",
+                "showlegend": i == 0,
+                "meta": {"role": "solid", "name": s["name"]},
+                "x": _r(x),
+                "y": _r(y),
+                "z": _r(z),
+                "i": tri[:, 0].tolist(),
+                "j": tri[:, 1].tolist(),
+                "k": tri[:, 2].tolist(),
+                "color": colour,
+                "opacity": 1.0,
+                "flatshading": True,
+                "hovertemplate": f"<b>{s['name']}</b> ({kind})<br>top {z_surface - top:.1f} m "
+                "deep<extra></extra>",
+            }
+        )
+    return out
+
+
+def _global_trace(
+    name: str,
+    path: dict[str, Any],
+    colour: str,
+    z_surface: float,
+    env: EnvironmentData | None,
+    frame,
+) -> dict[str, Any]:
+    pts = np.asarray(path["points"], dtype=np.float64).reshape(-1, 3)
+    t = np.asarray(path.get("t") or np.full(len(pts), np.nan), dtype=np.float64)
+    speed = np.full(len(pts), float(path.get("speed", np.nan)))
+    alt = pts[:, 2] - env.seabed_at(pts[:, 0], pts[:, 1]) if env is not None else speed * np.nan
+    columns = [t, z_surface - pts[:, 2], speed, alt]
+    if frame is not None:
+        columns += list(frame.to_geodetic(pts[:, 0], pts[:, 1]))
+    return {
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": f"{name} (global path)",
+        "legendgroup": name,
+        "showlegend": False,
+        "meta": {"role": "global", "name": name},
+        "x": _r(pts[:, 0]),
+        "y": _r(pts[:, 1]),
+        "z": _r(pts[:, 2]),
+        "customdata": _r(np.column_stack(columns), 5),
+        "line": {"color": colour, "width": 3, "dash": "dash"},
+        "hovertemplate": _hover(f"{name} (global path)", frame is not None, env is not None),
+    }
+
+
+def _current_traces(env: EnvironmentData, z_surface: float) -> list[dict[str, Any]]:
+    """Per current layer, cones at the layer's height at the first snapshot, over water
+    only; hidden (legend only) until chosen."""
+    if env.current_u.size == 0:
+        return []
+    iy = frame_steps(env.current_y.size, MAX_ARROWS - 1)
+    ix = frame_steps(env.current_x.size, MAX_ARROWS - 1)
+    gx, gy = np.meshgrid(env.current_x[ix], env.current_y[iy])
+    seabed = env.seabed_at(gx, gy)
+    domain = env.doc["domain"]
+    inside = (
+        (gx >= domain["x"][0])
+        & (gx <= domain["x"][1])
+        & (gy >= domain["y"][0])
+        & (gy <= domain["y"][1])
+    )
+    t0 = float(env.current_t[0]) if env.current_t.size else 0.0
+    speed_max = 0.0
+    layers = []
+    for li, zl in enumerate(env.current_layers_z):
+        u = env.current_u[0, li][np.ix_(iy, ix)]
+        v = env.current_v[0, li][np.ix_(iy, ix)]
+        keep = inside & (seabed < zl)
+        speed_max = max(speed_max, float(np.hypot(u[keep], v[keep]).max(initial=0.0)))
+        layers.append((float(zl), gx[keep], gy[keep], u[keep], v[keep]))
+    out = []
+    for zl, x, y, u, v in layers:
+        if x.size == 0:
+            continue
+        out.append(
+            {
+                "type": "cone",
+                "name": f"current, {z_surface - zl:g} m deep",
+                "visible": "legendonly",
+                "meta": {"role": "current", "z": zl},
+                "x": _r(x),
+                "y": _r(y),
+                "z": [round(zl, 2)] * int(x.size),
+                "u": _r(u, 4),
+                "v": _r(v, 4),
+                "w": [0.0] * int(x.size),
+                "anchor": "tail",
+                "sizemode": "scaled",
+                "sizeref": 0.8,
+                "colorscale": _colourscale(cmocean.cm.speed),
+                "cmin": 0.0,
+                "cmax": max(speed_max, 1e-6),
+                "showscale": False,
+                "hovertemplate": f"current {z_surface - zl:g} m deep (t = {t0:g} s)<br>"
+                "u %{u:.3f}, v %{v:.3f} m/s<br>speed %{norm:.3f} m/s<extra></extra>",
+            }
+        )
+    return out
+
+
+def icosphere() -> tuple[np.ndarray, np.ndarray]:
+    """A unit sphere of 42 vertices and 80 triangles (an icosahedron subdivided once)."""
+    p = (1.0 + 5.0**0.5) / 2.0
+    v = [[-1, p, 0], [1, p, 0], [-1, -p, 0], [1, -p, 0], [0, -1, p], [0, 1, p]]
+    v += [[0, -1, -p], [0, 1, -p], [p, 0, -1], [p, 0, 1], [-p, 0, -1], [-p, 0, 1]]
+    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4]]
+    f += [[11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8]]
+    f += [[3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    verts = [np.asarray(x, dtype=np.float64) for x in v]
+    mid: dict[tuple[int, int], int] = {}
+
+    def middle(a: int, b: int) -> int:
+        key = (min(a, b), max(a, b))
+        if key not in mid:
+            mid[key] = len(verts)
+            verts.append((verts[a] + verts[b]) / 2.0)
+        return mid[key]
+
+    faces = []
+    for a, b, c in f:
+        ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
+        faces += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+    out = np.array(verts)
+    return out / np.linalg.norm(out, axis=1, keepdims=True), np.array(faces)
+
+
+def _layout(domain: dict[str, list[float]], title: str) -> dict[str, Any]:
+    (x0, x1), (y0, y1), (z0, z1) = domain["x"], domain["y"], domain["z"]
+    span = max(x1 - x0, y1 - y0, 1e-9)
+    # A flat sea area (30 km by 300 m) is drawn with its depth exaggerated, said on the axis.
+    zr = max((z1 - z0) / span, 0.35)
+    exaggeration = zr * span / max(z1 - z0, 1e-9)
+    z_title = "z up [m]" + (f" (× {exaggeration:.0f} vertical)" if exaggeration > 1.5 else "")
+    return {
+        "title": {"text": title, "x": 0.01, "font": {"size": 15}},
+        "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+        "paper_bgcolor": "white",
+        "legend": {
+            "x": 0.01,
+            "y": 0.92,
+            "bgcolor": "rgba(255,255,255,0.8)",
+            "groupclick": "togglegroup",
+        },
+        "uirevision": "auvfleet",
+        "scene": {
+            "xaxis": {
+                "title": {"text": "x east [m]"},
+                "range": [x0, x1],
+                "backgroundcolor": _SCENE_BG,
+            },
+            "yaxis": {
+                "title": {"text": "y north [m]"},
+                "range": [y0, y1],
+                "backgroundcolor": _SCENE_BG,
+            },
+            "zaxis": {"title": {"text": z_title}, "range": [z0, z1], "backgroundcolor": _SCENE_BG},
+            "aspectmode": "manual",
+            "aspectratio": {"x": (x1 - x0) / span, "y": (y1 - y0) / span, "z": zr},
+            "camera": {"eye": {"x": 0.9, "y": -1.5, "z": 0.9}},
+        },
+    }
+
+
+def _slider(frame_t: np.ndarray, every: float) -> dict[str, Any]:
+    return {
+        "active": 0,
+        "x": 0.1,
+        "len": 0.88,
+        "y": 0.02,
+        "pad": {"t": 10, "b": 10},
+        # Step labels would crowd the rail (up to MAX_FRAMES of them): the current value
+        # says the time instead.
+        "font": {"color": "rgba(0,0,0,0)"},
+        "currentvalue": {
+            "prefix": "t = ",
+            "suffix": f" s  (a frame every {every:g} s)",
+            "font": {"color": "#222", "size": 14},
+        },
+        "steps": [
+            {
+                "label": _label(t),
+                "method": "animate",
+                "args": [
+                    [_label(t)],
+                    {
+                        "mode": "immediate",
+                        "frame": {"duration": 0, "redraw": True},
+                        "transition": {"duration": 0},
+                    },
+                ],
+            }
+            for t in frame_t
+        ],
+    }
+
+
+def _play_menu() -> dict[str, Any]:
+    return {
+        "type": "buttons",
+        "direction": "left",
+        "x": 0.0,
+        "y": 0.02,
+        "xanchor": "left",
+        "yanchor": "bottom",
+        "pad": {"r": 10, "t": 10},
+        "buttons": [
+            {
+                "label": "▶ play",
+                "method": "animate",
+                "args": [
+                    None,
+                    {
+                        "frame": {"duration": 60, "redraw": True},
+                        "fromcurrent": True,
+                        "transition": {"duration": 0},
+                    },
+                ],
+            },
+            {
+                "label": "❚❚ pause",
+                "method": "animate",
+                "args": [
+                    [None],
+                    {"mode": "immediate", "frame": {"duration": 0, "redraw": False}},
+                ],
+            },
+        ],
+    }
+
+
+def _current_menu(currents: list[dict[str, Any]], first: int) -> dict[str, Any]:
+    """A menu showing one layer's current arrows at a time (or none)."""
+    indices = list(range(first, first + len(currents)))
+
+    def show(which: int | None) -> list:
+        vis = [True if k == which else "legendonly" for k in range(len(currents))]
+        return [{"visible": vis}, indices]
+
+    return {
+        "type": "dropdown",
+        "direction": "down",
+        "x": 0.99,
+        "y": 0.99,
+        "xanchor": "right",
+        "yanchor": "top",
+        "active": 0,
+        "buttons": [{"label": "currents: hidden", "method": "restyle", "args": show(None)}]
+        + [
+            {"label": c["name"], "method": "restyle", "args": show(k)}
+            for k, c in enumerate(currents)
+        ],
+    }
