@@ -227,11 +227,20 @@ def test_seabed_is_decimated_and_coloured_by_depth(page, mission_dir):
     npz = np.load(mission_dir / "environment.npz")
     ny, nx = npz["terrain_seabed"].shape
     assert (ny, nx) == (41, 51)  # small enough to draw at full resolution
-    z = np.asarray(seabed["z"])
-    assert z.shape == (ny, nx) and max(z.shape) <= MAX_SURFACE
+    assert seabed["type"] == "mesh3d" and seabed["meta"]["shape"] == [ny, nx]
+    z = np.asarray(seabed["z"]).reshape(ny, nx)
     np.testing.assert_allclose(z, npz["terrain_seabed"], atol=0.005)
-    np.testing.assert_allclose(seabed["surfacecolor"], 50.0 - z, atol=0.05)
+    gx, gy = np.meshgrid(npz["terrain_x"], npz["terrain_y"])
+    np.testing.assert_allclose(np.reshape(seabed["x"], (ny, nx)), gx, atol=0.005)
+    np.testing.assert_allclose(np.reshape(seabed["y"], (ny, nx)), gy, atol=0.005)
+    np.testing.assert_allclose(seabed["intensity"], 50.0 - z.ravel(), atol=0.05)
     assert seabed["colorbar"]["title"]["text"] == "depth [m]"
+    # Two triangles per grid cell, every index a node.
+    faces = np.column_stack([seabed["i"], seabed["j"], seabed["k"]])
+    assert faces.shape == (2 * (ny - 1) * (nx - 1), 3) and faces.max() == ny * nx - 1
+    # The solids stand on it: the cylinder's footprint is not raised into the seabed.
+    cx, cy = 60.0, 40.0
+    assert z[round(cy / 2), round(cx / 2)] < 40.0 - 5.0
     # A larger grid is taken every k-th node, its edges kept.
     steps = frame_steps(201, MAX_SURFACE - 1)
     assert steps.size <= MAX_SURFACE and steps[0] == 0 and steps[-1] == 200
@@ -312,8 +321,8 @@ def test_geo_scenario_shows_latitude_and_longitude(tmp_path, small_scenario_text
         )
         assert track["customdata"][k][1] == pytest.approx(float(rows[k]["depth"]), abs=1e-4)
     seabed = fig["data"][by["seabed"][0]]
-    assert "lat %{customdata[0]" in seabed["hovertemplate"]
-    lat0, lon0 = seabed["customdata"][0][0]
+    assert "lat %{customdata[1]" in seabed["hovertemplate"]
+    lat0, lon0 = seabed["customdata"][0][1:]
     assert (lat0, lon0) == pytest.approx(GEO["origin"], abs=1e-5)  # the corner x = y = 0
 
 

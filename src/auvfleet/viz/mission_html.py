@@ -4,7 +4,8 @@
 files alone, no scenario) and writes one HTML file that opens offline — plotly's
 JavaScript is embedded — in any browser:
 
-- the seabed as a surface coloured by depth (cmocean ``deep``, as in the PNGs), the
+- the seabed as a surface (a triangle mesh) coloured by depth (cmocean ``deep``, as in the
+  PNGs), the
   solids (cylinders and cuboids from below the seabed to their tops);
 - per AUV, in its colour of every auvfleet figure, the global path (dashed) and the
   executed track; hovering a track shows AUV, t, depth, speed and altitude (and latitude,
@@ -19,8 +20,9 @@ and solids when ``environment.json`` and ``environment.npz`` are there), no time
 
 Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
 
-- the seabed surface has at most :data:`MAX_SURFACE` × :data:`MAX_SURFACE` nodes (every
-  k-th node of the terrain grid, k = ceil(max(nx, ny) / MAX_SURFACE), edges kept);
+- the seabed (a triangle mesh) has at most :data:`MAX_SURFACE` × :data:`MAX_SURFACE`
+  nodes: every k-th node of the terrain grid along each axis, k = ceil(n / (MAX_SURFACE −
+  1)), the last row and column kept (the default 201 × 201 grid: every 2nd node);
 - the slider has at most :data:`MAX_FRAMES` frames: one every s-th step of the mission's
   trace, s = ceil(steps / MAX_FRAMES) (the default mission: 268 steps of 0.5 s, a frame
   every 1 s), and the last step; a frame holds the AUVs' and obstacles' positions at
@@ -79,6 +81,8 @@ MAX_FRAMES = 150
 MAX_TRACK_POINTS = 1500
 #: Current arrows per side of a layer, at most.
 MAX_ARROWS = 12
+_GL_RATIO = {"plotGlPixelRatio": 1}
+_GL_RATIO_JSON = '"plotGlPixelRatio": 1'
 #: The id of the plot's ``<div>`` (what a script or test finds the figure by).
 DIV_ID = "auvfleet-mission"
 
@@ -137,7 +141,13 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
         validate=False,
         default_width="100%",
         default_height="100vh",
-        config={"responsive": True, "displaylogo": False, "scrollZoom": True},
+        config={"responsive": True, "displaylogo": False, "scrollZoom": True, **_GL_RATIO},
+    )
+    # The WebGL canvas at the screen's own pixel ratio, not plotly's fixed 2: four times
+    # fewer pixels to draw on an ordinary screen, a faster slider step (a JS expression,
+    # so it is written over the JSON literal).
+    html = html.replace(
+        _GL_RATIO_JSON, '"plotGlPixelRatio": Math.min(window.devicePixelRatio || 1, 2)', 1
     )
     title = html_escape(str(fig.get("layout", {}).get("title", {}).get("text", "auvfleet")))
     html = html.replace("<head>", f"<head>\n    <title>{title}</title>", 1)
@@ -152,8 +162,10 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
 # --- the figures ---------------------------------------------------------------------
 
 
-def mission_figure(data: MissionFolder) -> dict[str, Any]:
+def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict[str, Any]:
     """The plotly figure (a dict) of a mission folder: traces, frames, slider, menus.
+
+    At most ``max_frames`` + 1 slider frames (see the module docstring).
 
     Every trace carries ``meta`` = ``{"role": ..., "name": ...}``: roles ``seabed``,
     ``solid``, ``global`` / ``track`` / ``auv`` (an AUV's global path, executed track and
@@ -168,7 +180,7 @@ def mission_figure(data: MissionFolder) -> dict[str, Any]:
     traces: list[dict[str, Any]] = [_seabed_trace(env, z_surface, frame)]
     traces += _solid_traces(env.doc, z_surface)
     times = _frame_times(data)
-    steps = frame_steps(times.size)
+    steps = frame_steps(times.size, max_frames)
     frame_t = times[steps]
     animated: list[int] = []
     frame_data: list[list[dict[str, Any]]] = [[] for _ in steps]
@@ -290,7 +302,7 @@ def mission_figure(data: MissionFolder) -> dict[str, Any]:
     )
     dt = float(np.median(np.diff(times))) if times.size > 1 else 0.0
     layout = _layout(env.doc["domain"], title)
-    layout["sliders"] = [_slider(frame_t, dt * _step(times.size))]
+    layout["sliders"] = [_slider(frame_t, dt * _step(times.size, max_frames))]
     layout["updatemenus"] = [_play_menu()]
     if currents:
         layout["updatemenus"].append(_current_menu(currents, first_current))
@@ -411,38 +423,50 @@ def _colourscale(cmap, n: int = 16) -> list[list]:
 
 
 def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, Any]:
+    """The seabed as a triangle mesh coloured by depth.
+
+    A mesh, not a plotly ``surface``: the page redraws every trace at each slider step,
+    and a surface is re-interpolated to a finer grid each time (three times slower in
+    headless Chromium than the mesh of the same nodes)."""
     ny, nx = env.seabed.shape
     iy = frame_steps(ny, MAX_SURFACE - 1)
     ix = frame_steps(nx, MAX_SURFACE - 1)
     z = env.seabed[np.ix_(iy, ix)]
-    x, y = env.terrain_x[ix], env.terrain_y[iy]
+    gx, gy = np.meshgrid(env.terrain_x[ix], env.terrain_y[iy])
     depth = z_surface - z
-    trace: dict[str, Any] = {
-        "type": "surface",
+    node = np.arange(z.size).reshape(z.shape)
+    a, b = node[:-1, :-1].ravel(), node[:-1, 1:].ravel()
+    c, d = node[1:, 1:].ravel(), node[1:, :-1].ravel()
+    columns = [depth.ravel()]
+    hover = "seabed<br>x %{x:.0f} m, y %{y:.0f} m<br>depth %{customdata[0]:.1f} m"
+    if frame is not None:
+        columns += [c.ravel() for c in frame.to_geodetic(gx, gy)]
+        hover = (
+            "seabed<br>lat %{customdata[1]:.5f}°, lon %{customdata[2]:.5f}°"
+            "<br>depth %{customdata[0]:.1f} m"
+        )
+    return {
+        "type": "mesh3d",
         "name": "seabed",
         "meta": {"role": "seabed", "shape": [int(iy.size), int(ix.size)]},
-        "x": _r(x),
-        "y": _r(y),
-        "z": _r(z),
-        "surfacecolor": _r(depth, 1),
+        "x": _r(gx.ravel()),
+        "y": _r(gy.ravel()),
+        "z": _r(z.ravel()),
+        "i": np.concatenate([a, a]).tolist(),
+        "j": np.concatenate([b, c]).tolist(),
+        "k": np.concatenate([c, d]).tolist(),
+        "intensity": _r(depth.ravel(), 1),
+        "customdata": np.column_stack(
+            [np.round(columns[0], 1)] + [np.round(v, 5) for v in columns[1:]]
+        ).tolist(),
         "colorscale": _colourscale(cmocean.cm.deep),
         "cmin": float(np.floor(depth.min())),
         "cmax": float(np.ceil(depth.max())),
         "colorbar": {"title": {"text": "depth [m]"}, "len": 0.6, "x": 1.0, "y": 0.5},
-        "hovertemplate": "seabed<br>x %{x:.0f} m, y %{y:.0f} m<br>depth %{surfacecolor:.1f} m"
-        "<extra></extra>",
+        "flatshading": False,
         "lighting": {"ambient": 0.6, "diffuse": 0.7, "roughness": 0.9, "specular": 0.05},
-        "contours": {"z": {"show": False}},
+        "hovertemplate": hover + "<extra></extra>",
     }
-    if frame is not None:
-        gx, gy = np.meshgrid(x, y)
-        lat, lon = frame.to_geodetic(gx, gy)
-        trace["customdata"] = np.round(np.dstack([lat, lon]), 5).tolist()
-        trace["hovertemplate"] = (
-            "seabed<br>lat %{customdata[0]:.5f}°, lon %{customdata[1]:.5f}°"
-            "<br>depth %{surfacecolor:.1f} m<extra></extra>"
-        )
-    return trace
 
 
 def _solid_traces(doc: dict[str, Any], z_surface: float) -> list[dict[str, Any]]:
