@@ -242,7 +242,7 @@ def test_seabed_is_decimated_and_coloured_by_depth(page, mission_dir):
     cx, cy = 60.0, 40.0
     assert z[round(cy / 2), round(cx / 2)] < 40.0 - 5.0
     # A larger grid is taken every k-th node, its edges kept.
-    steps = frame_steps(201, MAX_SURFACE - 1)
+    steps = frame_steps(201, MAX_SURFACE)
     assert steps.size <= MAX_SURFACE and steps[0] == 0 and steps[-1] == 200
 
 
@@ -254,8 +254,8 @@ def test_frames_put_every_auv_and_obstacle_where_the_csv_files_say(page, mission
     obst = read_csv_rows(mission_dir / "obstacles.csv", "obstacle")
     times = [float(r["t"]) for r in obst["fish-1"]]
     assert len(times) == STEPS + 1
-    # Decimated: every 3rd of the 401 steps (ceil(401 / 150)) and the last one.
-    assert len(frames) <= MAX_FRAMES + 1
+    # Decimated: every 3rd of the 401 samples (ceil(400 / 149)) and the last one.
+    assert len(frames) <= MAX_FRAMES
     frame_t = [float(f["name"]) for f in frames]
     assert frame_t[0] == 0.0 and frame_t[-1] == times[-1]
     assert np.allclose(np.diff(frame_t)[:-1], 3 * DT)
@@ -381,10 +381,14 @@ def test_view_cli_writes_the_same_page_again(mission_dir, tmp_path, cli, page):
 
 
 def test_frame_steps_decimate_evenly_and_keep_the_last():
+    for n in range(1, 700):
+        steps = frame_steps(n, 150)
+        assert steps[0] == 0 and steps[-1] == n - 1 and steps.size <= 150
+        assert steps.size == n or steps.size >= 75
     assert frame_steps(0).tolist() == []
     assert frame_steps(5, 150).tolist() == [0, 1, 2, 3, 4]
     steps = frame_steps(1000, 150)
-    assert steps.size <= 151 and steps[-1] == 999
+    assert steps.size <= 150 and steps[-1] == 999
     assert set(np.diff(steps[:-1]).tolist()) == {7}
 
 

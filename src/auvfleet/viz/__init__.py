@@ -1,45 +1,50 @@
-"""Figures of auvfleet scenes; the only package that imports matplotlib and cmocean."""
+"""Figures of auvfleet scenes; the only package that imports matplotlib, cmocean and plotly.
 
-from auvfleet.viz.environment_figures import (
-    FigureInfo,
-    currents_figure,
-    environment_figure,
-    plot_currents,
-    plot_environment,
-)
+The figure functions are imported on first use (``from auvfleet.viz import
+plot_environment`` works as before), so that ``auvfleet view``, which needs only
+:mod:`auvfleet.viz.mission_html`, does not pay for matplotlib's figures and the
+environment's kernels.
+"""
 
-__all__ = [
-    "FigureInfo",
-    "currents_figure",
-    "environment_figure",
-    "plot_currents",
-    "plot_environment",
-]
+from __future__ import annotations
 
-from auvfleet.viz.plan_figures import (
-    PlanFigureInfo,
-    auv_colours,
-    convergence_figure,
-    convergence_many_figure,
-    fitness_yscale,
-    plan_3d_figure,
-    plan_top_figure,
-    plot_convergence,
-    plot_convergence_many,
-    plot_plan_3d,
-    plot_plan_top,
-)
+import importlib
 
-__all__ += [
-    "PlanFigureInfo",
-    "auv_colours",
-    "convergence_figure",
-    "convergence_many_figure",
-    "fitness_yscale",
-    "plan_3d_figure",
-    "plan_top_figure",
-    "plot_convergence",
-    "plot_convergence_many",
-    "plot_plan_3d",
-    "plot_plan_top",
-]
+_EXPORTS = {
+    "auvfleet.viz.environment_figures": (
+        "FigureInfo",
+        "currents_figure",
+        "environment_figure",
+        "plot_currents",
+        "plot_environment",
+    ),
+    "auvfleet.viz.plan_figures": (
+        "PlanFigureInfo",
+        "auv_colours",
+        "convergence_figure",
+        "convergence_many_figure",
+        "fitness_yscale",
+        "plan_3d_figure",
+        "plan_top_figure",
+        "plot_convergence",
+        "plot_convergence_many",
+        "plot_plan_3d",
+        "plot_plan_top",
+    ),
+}
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = [name for names in _EXPORTS.values() for name in names]
+
+
+def __getattr__(name: str):
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module 'auvfleet.viz' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -41,6 +41,7 @@ from auvfleet.environment.environment import Environment
 from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
+from auvfleet.viz.palette import AUV_COLOURS, CUBOID_FACE, CYLINDER_FACE, DYNAMIC
 
 with warnings.catch_warnings():
     # cmocean 3.0 builds its colormaps with an argument matplotlib 3.11 deprecates; the
@@ -69,12 +70,12 @@ SURFACE_CELLS = 50
 
 # Colours. Depth and speed use cmocean; the overlays are chosen to read on both the light
 # (shallow) and the dark (deep) end of ``deep``.
-_CYLINDER_FACE = "#d7301f"
+_CYLINDER_FACE = CYLINDER_FACE
 _CYLINDER_EDGE = "#7f0000"
-_CUBOID_FACE = "#f0a35e"
+_CUBOID_FACE = CUBOID_FACE
 _CUBOID_EDGE = "#7a3b00"
-_DYNAMIC = "#e7298a"
-_AUV_COLOURS = ("#ff7f00", "#ffff33", "#4dd2ff", "#ffffff", "#b15928", "#cab2d6")
+_DYNAMIC = DYNAMIC
+_AUV_COLOURS = AUV_COLOURS
 _OUTLINE = "0.85"  # light grey, with a dark halo so it reads on light and dark colours
 _OUTLINE_HALO = [patheffects.withStroke(linewidth=2.8, foreground="0.25")]
 _ROCK = (0.75, 0.75, 0.75, 0.7)  # the layer lies inside the seabed

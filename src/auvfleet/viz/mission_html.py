@@ -4,9 +4,8 @@
 files alone, no scenario) and writes one HTML file that opens offline — plotly's
 JavaScript is embedded — in any browser:
 
-- the seabed as a surface (a triangle mesh) coloured by depth (cmocean ``deep``, as in the
-  PNGs), the
-  solids (cylinders and cuboids from below the seabed to their tops);
+- the seabed as a surface (a triangle mesh) coloured by depth (cmocean ``deep``, as in
+  the PNGs), the solids (cylinders and cuboids from below the seabed to their tops);
 - per AUV, in its colour of every auvfleet figure, the global path (dashed) and the
   executed track; hovering a track shows AUV, t, depth, speed and altitude (and latitude,
   longitude in a geo scenario); one legend entry per AUV toggles all of its traces;
@@ -21,13 +20,14 @@ and solids when ``environment.json`` and ``environment.npz`` are there), no time
 Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
 
 - the seabed (a triangle mesh) has at most :data:`MAX_SURFACE` × :data:`MAX_SURFACE`
-  nodes: every k-th node of the terrain grid along each axis, k = ceil(n / (MAX_SURFACE −
-  1)), the last row and column kept (the default 201 × 201 grid: every 2nd node);
-- the slider has at most :data:`MAX_FRAMES` frames: one every s-th step of the mission's
-  trace, s = ceil(steps / MAX_FRAMES) (the default mission: 268 steps of 0.5 s, a frame
-  every 1 s), and the last step; a frame holds the AUVs' and obstacles' positions at
-  that step exactly as ``trajectories.csv`` / ``obstacles.csv`` give them (an AUV that
-  has arrived stays at its last row);
+  nodes: every k-th node of the terrain grid along each axis, k = ceil((n − 1) /
+  (MAX_SURFACE − 1)), the last row and column kept (the default 201 × 201 grid: every
+  2nd node);
+- the slider has at most :data:`MAX_FRAMES` frames: one every s-th sample of the
+  mission's trace, s = ceil((samples − 1) / (MAX_FRAMES − 1)), and the last one (the
+  default mission: 268 steps of 0.5 s, a frame every 1 s); a frame holds the AUVs' and
+  obstacles' positions at that step exactly as ``trajectories.csv`` / ``obstacles.csv``
+  give them (an AUV that has arrived stays at its last row);
 - a track shows at most :data:`MAX_TRACK_POINTS` points per AUV (every s-th row and the
   last); a sphere is an icosphere of 42 vertices; at most :data:`MAX_ARROWS` ×
   :data:`MAX_ARROWS` arrows per current layer; coordinates are rounded to 1 cm.
@@ -39,11 +39,11 @@ Frame and units follow docs/model.md: ENU, z up, metres, seconds; depth = z_surf
 from __future__ import annotations
 
 import math
+import warnings
 from html import escape as html_escape
 from pathlib import Path
 from typing import Any
 
-import cmocean
 import numpy as np
 import plotly.io as pio
 
@@ -57,7 +57,10 @@ from auvfleet.io.result_folder import (
     read_plan_folder,
 )
 from auvfleet.scenario.geo import document_frame
-from auvfleet.viz.environment_figures import _AUV_COLOURS
+from auvfleet.viz.palette import AUV_COLOURS as _AUV_COLOURS
+from auvfleet.viz.palette import CUBOID_FACE as _CUBOID
+from auvfleet.viz.palette import CYLINDER_FACE as _CYLINDER
+from auvfleet.viz.palette import DYNAMIC as _DYNAMIC
 
 __all__ = [
     "DIV_ID",
@@ -86,9 +89,6 @@ _GL_RATIO_JSON = '"plotGlPixelRatio": 1'
 #: The id of the plot's ``<div>`` (what a script or test finds the figure by).
 DIV_ID = "auvfleet-mission"
 
-_CYLINDER = "#d7301f"
-_CUBOID = "#f0a35e"
-_DYNAMIC = "#e7298a"
 _SCENE_BG = "#e8eef3"
 _BOX_FACES = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 5, 1], [0, 4, 5]]
 _BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
@@ -351,8 +351,8 @@ def plan_figure(data: PlanFolder) -> dict[str, Any]:
 
 
 def frame_steps(n: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
-    """Trace steps shown as slider frames: every s-th of ``n`` steps, s = ceil(n /
-    max_frames), and the last one; at most ``max_frames`` + 1."""
+    """Which of ``n`` samples to show: every s-th, s = ceil((n − 1) / (max_frames − 1)),
+    and the last one; at most ``max_frames`` of them (all when ``n`` ≤ ``max_frames``)."""
     if n <= 0:
         return np.zeros(0, dtype=np.int64)
     steps = np.arange(0, n, _step(n, max_frames))
@@ -360,7 +360,9 @@ def frame_steps(n: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
 
 
 def _step(n: int, max_frames: int = MAX_FRAMES) -> int:
-    return max(1, math.ceil(n / max_frames))
+    if n <= max_frames:
+        return 1
+    return max(1, math.ceil((n - 1) / max(max_frames - 1, 1)))
 
 
 def _stride(n: int, max_points: int) -> np.ndarray:
@@ -414,8 +416,14 @@ def _hover(name: str, geo: bool, altitude: bool = True) -> str:
     return "<br>".join(lines) + "<extra></extra>"
 
 
-def _colourscale(cmap, n: int = 16) -> list[list]:
-    """A matplotlib / cmocean colormap as a plotly colorscale of ``n`` stops."""
+def _colourscale(name: str, n: int = 16) -> list[list]:
+    """cmocean's colormap ``name`` as a plotly colorscale of ``n`` stops."""
+    with warnings.catch_warnings():
+        # As in environment_figures: cmocean 3.0 builds its maps with an argument
+        # matplotlib 3.11 deprecates; the maps are fine.
+        warnings.filterwarnings("ignore", "Passing 'N' to ListedColormap", DeprecationWarning)
+        import cmocean
+    cmap = getattr(cmocean.cm, name)
     stops = np.linspace(0.0, 1.0, n)
     return [
         [float(s), "rgb({},{},{})".format(*(round(255 * c) for c in cmap(s)[:3]))] for s in stops
@@ -429,8 +437,8 @@ def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, An
     and a surface is re-interpolated to a finer grid each time (three times slower in
     headless Chromium than the mesh of the same nodes)."""
     ny, nx = env.seabed.shape
-    iy = frame_steps(ny, MAX_SURFACE - 1)
-    ix = frame_steps(nx, MAX_SURFACE - 1)
+    iy = frame_steps(ny, MAX_SURFACE)
+    ix = frame_steps(nx, MAX_SURFACE)
     z = env.seabed[np.ix_(iy, ix)]
     gx, gy = np.meshgrid(env.terrain_x[ix], env.terrain_y[iy])
     depth = z_surface - z
@@ -459,7 +467,7 @@ def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, An
         "customdata": np.column_stack(
             [np.round(columns[0], 1)] + [np.round(v, 5) for v in columns[1:]]
         ).tolist(),
-        "colorscale": _colourscale(cmocean.cm.deep),
+        "colorscale": _colourscale("deep"),
         "cmin": float(np.floor(depth.min())),
         "cmax": float(np.ceil(depth.max())),
         "colorbar": {"title": {"text": "depth [m]"}, "len": 0.6, "x": 1.0, "y": 0.5},
@@ -564,8 +572,8 @@ def _current_traces(env: EnvironmentData, z_surface: float) -> list[dict[str, An
     only; hidden (legend only) until chosen."""
     if env.current_u.size == 0:
         return []
-    iy = frame_steps(env.current_y.size, MAX_ARROWS - 1)
-    ix = frame_steps(env.current_x.size, MAX_ARROWS - 1)
+    iy = frame_steps(env.current_y.size, MAX_ARROWS)
+    ix = frame_steps(env.current_x.size, MAX_ARROWS)
     gx, gy = np.meshgrid(env.current_x[ix], env.current_y[iy])
     seabed = env.seabed_at(gx, gy)
     domain = env.doc["domain"]
@@ -603,7 +611,7 @@ def _current_traces(env: EnvironmentData, z_surface: float) -> list[dict[str, An
                 "anchor": "tail",
                 "sizemode": "scaled",
                 "sizeref": 0.8,
-                "colorscale": _colourscale(cmocean.cm.speed),
+                "colorscale": _colourscale("speed"),
                 "cmin": 0.0,
                 "cmax": max(speed_max, 1e-6),
                 "showscale": False,
