@@ -113,8 +113,10 @@ def test_run_default_plans_flies_and_leaves_its_files(tmp_path):
     assert "Traceback" not in res.stderr
     figures = ("plan_top.png", "plan_3d.png", "convergence.png", "mission_top.png")
     figures += ("mission_3d.png", "mission_timeline.png")
+    figures += ("mission.html",)  # the viewer: tests/test_viewer*.py
     for name in (*figures, "plan.json", "paths.csv", "result.json", "environment.json"):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    assert (out / "mission.html").stat().st_size <= 10_000_000  # small enough to send
     doc = json.loads((out / "result.json").read_text(), parse_constant=_no_constants)
     assert doc["plan"]["feasible"] is True
     mission = doc["mission"]
