@@ -39,7 +39,6 @@ Frame and units follow docs/model.md: ENU, z up, metres, seconds; depth = z_surf
 from __future__ import annotations
 
 import math
-import warnings
 from html import escape as html_escape
 from pathlib import Path
 from typing import Any
@@ -58,9 +57,18 @@ from auvfleet.io.result_folder import (
 )
 from auvfleet.scenario.geo import document_frame
 from auvfleet.viz.palette import AUV_COLOURS as _AUV_COLOURS
-from auvfleet.viz.palette import CUBOID_FACE as _CUBOID
-from auvfleet.viz.palette import CYLINDER_FACE as _CYLINDER
 from auvfleet.viz.palette import DYNAMIC as _DYNAMIC
+from auvfleet.viz.viewer_parts import (
+    colourscale,
+    current_menu,
+    frame_label,
+    icosphere,
+    play_menu,
+    rounded,
+    scene_layout,
+    solid_traces,
+    time_slider,
+)
 
 __all__ = [
     "DIV_ID",
@@ -88,10 +96,6 @@ _GL_RATIO = {"plotGlPixelRatio": 1}
 _GL_RATIO_JSON = '"plotGlPixelRatio": 1'
 #: The id of the plot's ``<div>`` (what a script or test finds the figure by).
 DIV_ID = "auvfleet-mission"
-
-_SCENE_BG = "#e8eef3"
-_BOX_FACES = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 5, 1], [0, 4, 5]]
-_BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
 
 
 def view_folder(folder: str | Path, out: str | Path | None = None) -> Path:
@@ -178,7 +182,7 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
     names = list(data.tracks)
     colours = _colours(plan)
     traces: list[dict[str, Any]] = [_seabed_trace(env, z_surface, frame)]
-    traces += _solid_traces(env.doc, z_surface)
+    traces += solid_traces(env.doc, z_surface)
     times = _frame_times(data)
     steps = frame_steps(times.size, max_frames)
     frame_t = times[steps]
@@ -203,10 +207,10 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
                 "name": name,
                 "legendgroup": name,
                 "meta": {"role": "track", "name": name},
-                "x": _r(track["x"][rows]),
-                "y": _r(track["y"][rows]),
-                "z": _r(track["z"][rows]),
-                "customdata": _r(custom[rows], 5),
+                "x": rounded(track["x"][rows]),
+                "y": rounded(track["y"][rows]),
+                "z": rounded(track["z"][rows]),
+                "customdata": rounded(custom[rows], 5),
                 "line": {"color": colours[name], "width": 5},
                 "hovertemplate": _hover(name, geo and custom.shape[1] > 4),
             }
@@ -221,7 +225,7 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
                     "x": [float(track["x"][k])],
                     "y": [float(track["y"][k])],
                     "z": [float(track["z"][k])],
-                    "customdata": [_r(custom[k], 5)],
+                    "customdata": [rounded(custom[k], 5)],
                 }
             )
         traces.append(
@@ -252,9 +256,9 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
                 "legendgroup": name,
                 "showlegend": False,
                 "meta": {"role": "obstacle-track", "name": name},
-                "x": _r(obs["x"][steps]),
-                "y": _r(obs["y"][steps]),
-                "z": _r(obs["z"][steps]),
+                "x": rounded(obs["x"][steps]),
+                "y": rounded(obs["y"][steps]),
+                "z": rounded(obs["z"][steps]),
                 "line": {"color": _DYNAMIC, "width": 2, "dash": "dot"},
                 "hoverinfo": "skip",
             }
@@ -265,7 +269,11 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
             centre = np.array([obs["x"][k], obs["y"][k], obs["z"][k]])
             vertices = centre + radii[name] * unit
             frame_data[f].append(
-                {"x": _r(vertices[:, 0]), "y": _r(vertices[:, 1]), "z": _r(vertices[:, 2])}
+                {
+                    "x": rounded(vertices[:, 0]),
+                    "y": rounded(vertices[:, 1]),
+                    "z": rounded(vertices[:, 2]),
+                }
             )
         traces.append(
             {
@@ -289,7 +297,7 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
     first_current = len(traces)
     traces += currents
     frames = [
-        {"name": _label(t), "data": frame_data[f], "traces": animated}
+        {"name": frame_label(t), "data": frame_data[f], "traces": animated}
         for f, t in enumerate(frame_t)
     ]
     mission = data.mission
@@ -301,11 +309,11 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
         f"goals, {len(mission.get('collisions') or [])} collisions"
     )
     dt = float(np.median(np.diff(times))) if times.size > 1 else 0.0
-    layout = _layout(env.doc["domain"], title)
-    layout["sliders"] = [_slider(frame_t, dt * _step(times.size, max_frames))]
-    layout["updatemenus"] = [_play_menu()]
+    layout = scene_layout(env.doc["domain"], title)
+    layout["sliders"] = [time_slider(frame_t, dt * _step(times.size, max_frames))]
+    layout["updatemenus"] = [play_menu()]
     if currents:
-        layout["updatemenus"].append(_current_menu(currents, first_current))
+        layout["updatemenus"].append(current_menu(currents, first_current))
     return {"data": traces, "layout": layout, "frames": frames}
 
 
@@ -320,7 +328,7 @@ def plan_figure(data: PlanFolder) -> dict[str, Any]:
     traces: list[dict[str, Any]] = []
     if env is not None:
         traces.append(_seabed_trace(env, z_surface, frame))
-        traces += _solid_traces(env.doc, z_surface)
+        traces += solid_traces(env.doc, z_surface)
     for p in plan["paths"]:
         name = str(p["auv"])
         trace = _global_trace(name, p, colours[name], z_surface, env, frame)
@@ -338,11 +346,11 @@ def plan_figure(data: PlanFolder) -> dict[str, Any]:
         pts = np.concatenate([np.asarray(p["points"], float).reshape(-1, 3) for p in plan["paths"]])
         domain = {a: [float(pts[:, i].min()), float(pts[:, i].max())] for i, a in enumerate("xyz")}
         domain["z"][1] = z_surface
-    layout = _layout(domain, title)
+    layout = scene_layout(domain, title)
     if env is not None:
         currents = _current_traces(env, z_surface)
         if currents:
-            layout["updatemenus"] = [_current_menu(currents, len(traces))]
+            layout["updatemenus"] = [current_menu(currents, len(traces))]
             traces += currents
     return {"data": traces, "layout": layout}
 
@@ -377,22 +385,6 @@ def _frame_times(data: MissionFolder) -> np.ndarray:
     return np.unique(np.concatenate([t["t"] for t in data.tracks.values()]))
 
 
-def _label(t: float) -> str:
-    return f"{t:.1f}"
-
-
-def _r(a, decimals: int = 2) -> list:
-    """Rounded to ``decimals`` as plain lists (1 cm for coordinates): a smaller page; NaN
-    (an empty CSV field, an unknown altitude) becomes null, so the page is strict JSON."""
-    a = np.round(np.asarray(a, dtype=np.float64), decimals)
-    bad = ~np.isfinite(a)
-    if not bad.any():
-        return a.tolist()
-    out = a.astype(object)
-    out[bad] = None
-    return out.tolist()
-
-
 def _colours(plan: dict[str, Any]) -> dict[str, str]:
     """AUV name → colour: the fleet order of the plan, as every auvfleet figure."""
     return {str(p["auv"]): _AUV_COLOURS[i % len(_AUV_COLOURS)] for i, p in enumerate(plan["paths"])}
@@ -414,20 +406,6 @@ def _hover(name: str, geo: bool, altitude: bool = True) -> str:
     if geo:
         lines.append("lat %{customdata[4]:.5f}°, lon %{customdata[5]:.5f}°")
     return "<br>".join(lines) + "<extra></extra>"
-
-
-def _colourscale(name: str, n: int = 16) -> list[list]:
-    """cmocean's colormap ``name`` as a plotly colorscale of ``n`` stops."""
-    with warnings.catch_warnings():
-        # As in environment_figures: cmocean 3.0 builds its maps with an argument
-        # matplotlib 3.11 deprecates; the maps are fine.
-        warnings.filterwarnings("ignore", "Passing 'N' to ListedColormap", DeprecationWarning)
-        import cmocean
-    cmap = getattr(cmocean.cm, name)
-    stops = np.linspace(0.0, 1.0, n)
-    return [
-        [float(s), "rgb({},{},{})".format(*(round(255 * c) for c in cmap(s)[:3]))] for s in stops
-    ]
 
 
 def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, Any]:
@@ -457,17 +435,17 @@ def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, An
         "type": "mesh3d",
         "name": "seabed",
         "meta": {"role": "seabed", "shape": [int(iy.size), int(ix.size)]},
-        "x": _r(gx.ravel()),
-        "y": _r(gy.ravel()),
-        "z": _r(z.ravel()),
+        "x": rounded(gx.ravel()),
+        "y": rounded(gy.ravel()),
+        "z": rounded(z.ravel()),
         "i": np.concatenate([a, a]).tolist(),
         "j": np.concatenate([b, c]).tolist(),
         "k": np.concatenate([c, d]).tolist(),
-        "intensity": _r(depth.ravel(), 1),
+        "intensity": rounded(depth.ravel(), 1),
         "customdata": np.column_stack(
             [np.round(columns[0], 1)] + [np.round(v, 5) for v in columns[1:]]
         ).tolist(),
-        "colorscale": _colourscale("deep"),
+        "colorscale": colourscale("deep"),
         "cmin": float(np.floor(depth.min())),
         "cmax": float(np.ceil(depth.max())),
         "colorbar": {"title": {"text": "depth [m]"}, "len": 0.6, "x": 1.0, "y": 0.5},
@@ -475,65 +453,6 @@ def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, An
         "lighting": {"ambient": 0.6, "diffuse": 0.7, "roughness": 0.9, "specular": 0.05},
         "hovertemplate": hover + "<extra></extra>",
     }
-
-
-def _solid_traces(doc: dict[str, Any], z_surface: float) -> list[dict[str, Any]]:
-    """One mesh per cylinder and cuboid, from the domain's floor to the solid's top."""
-    z0 = float(doc["domain"]["z"][0])
-    out = []
-    solids = [("cylinder", c) for c in doc.get("cylinders", [])]
-    solids += [("cuboid", c) for c in doc.get("cuboids", [])]
-    for i, (kind, s) in enumerate(solids):
-        top = float(s["height"])
-        if kind == "cylinder":
-            n = 32
-            a = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-            cx, cy = s["center"]
-            ring_x = cx + s["radius"] * np.cos(a)
-            ring_y = cy + s["radius"] * np.sin(a)
-            x = np.concatenate([ring_x, ring_x, [cx, cx]])
-            y = np.concatenate([ring_y, ring_y, [cy, cy]])
-            z = np.concatenate([np.full(n, z0), np.full(n, top), [z0, top]])
-            j = np.arange(n)
-            nxt = (j + 1) % n
-            tri = np.concatenate(
-                [
-                    np.column_stack([j, nxt, n + j]),
-                    np.column_stack([nxt, n + nxt, n + j]),
-                    np.column_stack([np.full(n, 2 * n + 1), n + j, n + nxt]),
-                    np.column_stack([np.full(n, 2 * n), nxt, j]),
-                ]
-            )
-            colour = _CYLINDER
-        else:
-            (x0, y0), (lx, ly) = s["corner"], s["size"]
-            x = np.array([x0, x0 + lx, x0 + lx, x0] * 2)
-            y = np.array([y0, y0, y0 + ly, y0 + ly] * 2)
-            z = np.array([z0] * 4 + [top] * 4)
-            # Bottom, top, then the four sides (two triangles each).
-            tri = np.array(_BOX_FACES)
-            colour = _CUBOID
-        out.append(
-            {
-                "type": "mesh3d",
-                "name": "solids",
-                "legendgroup": "solids",
-                "showlegend": i == 0,
-                "meta": {"role": "solid", "name": s["name"]},
-                "x": _r(x),
-                "y": _r(y),
-                "z": _r(z),
-                "i": tri[:, 0].tolist(),
-                "j": tri[:, 1].tolist(),
-                "k": tri[:, 2].tolist(),
-                "color": colour,
-                "opacity": 1.0,
-                "flatshading": True,
-                "hovertemplate": f"<b>{s['name']}</b> ({kind})<br>top {z_surface - top:.1f} m "
-                "deep<extra></extra>",
-            }
-        )
-    return out
 
 
 def _global_trace(
@@ -558,10 +477,10 @@ def _global_trace(
         "legendgroup": name,
         "showlegend": False,
         "meta": {"role": "global", "name": name},
-        "x": _r(pts[:, 0]),
-        "y": _r(pts[:, 1]),
-        "z": _r(pts[:, 2]),
-        "customdata": _r(np.column_stack(columns), 5),
+        "x": rounded(pts[:, 0]),
+        "y": rounded(pts[:, 1]),
+        "z": rounded(pts[:, 2]),
+        "customdata": rounded(np.column_stack(columns), 5),
         "line": {"color": colour, "width": 3, "dash": "dash"},
         "hovertemplate": _hover(f"{name} (global path)", frame is not None, env is not None),
     }
@@ -602,16 +521,16 @@ def _current_traces(env: EnvironmentData, z_surface: float) -> list[dict[str, An
                 "name": f"current, {z_surface - zl:g} m deep",
                 "visible": "legendonly",
                 "meta": {"role": "current", "z": zl},
-                "x": _r(x),
-                "y": _r(y),
+                "x": rounded(x),
+                "y": rounded(y),
                 "z": [round(zl, 2)] * int(x.size),
-                "u": _r(u, 4),
-                "v": _r(v, 4),
+                "u": rounded(u, 4),
+                "v": rounded(v, 4),
                 "w": [0.0] * int(x.size),
                 "anchor": "tail",
                 "sizemode": "scaled",
                 "sizeref": 0.8,
-                "colorscale": _colourscale("speed"),
+                "colorscale": colourscale("speed"),
                 "cmin": 0.0,
                 "cmax": max(speed_max, 1e-6),
                 "showscale": False,
@@ -620,157 +539,3 @@ def _current_traces(env: EnvironmentData, z_surface: float) -> list[dict[str, An
             }
         )
     return out
-
-
-def icosphere() -> tuple[np.ndarray, np.ndarray]:
-    """A unit sphere of 42 vertices and 80 triangles (an icosahedron subdivided once)."""
-    p = (1.0 + 5.0**0.5) / 2.0
-    v = [[-1, p, 0], [1, p, 0], [-1, -p, 0], [1, -p, 0], [0, -1, p], [0, 1, p]]
-    v += [[0, -1, -p], [0, 1, -p], [p, 0, -1], [p, 0, 1], [-p, 0, -1], [-p, 0, 1]]
-    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4]]
-    f += [[11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8]]
-    f += [[3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
-    verts = [np.asarray(x, dtype=np.float64) for x in v]
-    mid: dict[tuple[int, int], int] = {}
-
-    def middle(a: int, b: int) -> int:
-        key = (min(a, b), max(a, b))
-        if key not in mid:
-            mid[key] = len(verts)
-            verts.append((verts[a] + verts[b]) / 2.0)
-        return mid[key]
-
-    faces = []
-    for a, b, c in f:
-        ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
-        faces += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
-    out = np.array(verts)
-    return out / np.linalg.norm(out, axis=1, keepdims=True), np.array(faces)
-
-
-def _layout(domain: dict[str, list[float]], title: str) -> dict[str, Any]:
-    (x0, x1), (y0, y1), (z0, z1) = domain["x"], domain["y"], domain["z"]
-    span = max(x1 - x0, y1 - y0, 1e-9)
-    # A flat sea area (30 km by 300 m) is drawn with its depth exaggerated, said on the axis.
-    zr = max((z1 - z0) / span, 0.35)
-    exaggeration = zr * span / max(z1 - z0, 1e-9)
-    z_title = "z up [m]" + (f" (× {exaggeration:.0f} vertical)" if exaggeration > 1.5 else "")
-    return {
-        "title": {"text": title, "x": 0.01, "font": {"size": 15}},
-        "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
-        "paper_bgcolor": "white",
-        "legend": {
-            "x": 0.01,
-            "y": 0.92,
-            "bgcolor": "rgba(255,255,255,0.8)",
-            "groupclick": "togglegroup",
-        },
-        "uirevision": "auvfleet",
-        "scene": {
-            "xaxis": {
-                "title": {"text": "x east [m]"},
-                "range": [x0, x1],
-                "backgroundcolor": _SCENE_BG,
-            },
-            "yaxis": {
-                "title": {"text": "y north [m]"},
-                "range": [y0, y1],
-                "backgroundcolor": _SCENE_BG,
-            },
-            "zaxis": {"title": {"text": z_title}, "range": [z0, z1], "backgroundcolor": _SCENE_BG},
-            "aspectmode": "manual",
-            "aspectratio": {"x": (x1 - x0) / span, "y": (y1 - y0) / span, "z": zr},
-            "camera": {"eye": {"x": 0.9, "y": -1.5, "z": 0.9}},
-        },
-    }
-
-
-def _slider(frame_t: np.ndarray, every: float) -> dict[str, Any]:
-    return {
-        "active": 0,
-        "x": 0.1,
-        "len": 0.88,
-        "y": 0.02,
-        "pad": {"t": 10, "b": 10},
-        # Step labels would crowd the rail (up to MAX_FRAMES of them): the current value
-        # says the time instead.
-        "font": {"color": "rgba(0,0,0,0)"},
-        "currentvalue": {
-            "prefix": "t = ",
-            "suffix": f" s  (a frame every {every:g} s)",
-            "font": {"color": "#222", "size": 14},
-        },
-        "steps": [
-            {
-                "label": _label(t),
-                "method": "animate",
-                "args": [
-                    [_label(t)],
-                    {
-                        "mode": "immediate",
-                        "frame": {"duration": 0, "redraw": True},
-                        "transition": {"duration": 0},
-                    },
-                ],
-            }
-            for t in frame_t
-        ],
-    }
-
-
-def _play_menu() -> dict[str, Any]:
-    return {
-        "type": "buttons",
-        "direction": "left",
-        "x": 0.0,
-        "y": 0.02,
-        "xanchor": "left",
-        "yanchor": "bottom",
-        "pad": {"r": 10, "t": 10},
-        "buttons": [
-            {
-                "label": "▶ play",
-                "method": "animate",
-                "args": [
-                    None,
-                    {
-                        "frame": {"duration": 60, "redraw": True},
-                        "fromcurrent": True,
-                        "transition": {"duration": 0},
-                    },
-                ],
-            },
-            {
-                "label": "❚❚ pause",
-                "method": "animate",
-                "args": [
-                    [None],
-                    {"mode": "immediate", "frame": {"duration": 0, "redraw": False}},
-                ],
-            },
-        ],
-    }
-
-
-def _current_menu(currents: list[dict[str, Any]], first: int) -> dict[str, Any]:
-    """A menu showing one layer's current arrows at a time (or none)."""
-    indices = list(range(first, first + len(currents)))
-
-    def show(which: int | None) -> list:
-        vis = [True if k == which else "legendonly" for k in range(len(currents))]
-        return [{"visible": vis}, indices]
-
-    return {
-        "type": "dropdown",
-        "direction": "down",
-        "x": 0.99,
-        "y": 0.99,
-        "xanchor": "right",
-        "yanchor": "top",
-        "active": 0,
-        "buttons": [{"label": "currents: hidden", "method": "restyle", "args": show(None)}]
-        + [
-            {"label": c["name"], "method": "restyle", "args": show(k)}
-            for k, c in enumerate(currents)
-        ],
-    }
