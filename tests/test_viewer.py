@@ -37,6 +37,7 @@ from auvfleet.viz.mission_html import (
     mission_figure,
     view_folder,
 )
+from auvfleet.viz.viewer_parts import frame_label
 
 STEPS = 400
 DT = 0.5
@@ -380,6 +381,14 @@ def test_view_cli_writes_the_same_page_again(mission_dir, tmp_path, cli, page):
     assert (tmp_path / "again.html").read_bytes() == page[0].read_bytes()
 
 
+def test_frame_names_are_the_csv_times_and_unique():
+    assert [frame_label(t) for t in (0.0, 0.25, 0.5, 12.0, 14516.25)] == [
+        "0", "0.25", "0.5", "12", "14516.25"
+    ]  # fmt: skip
+    times = np.round(0.05 * np.arange(2000), 4)
+    assert len({frame_label(t) for t in times}) == times.size
+
+
 def test_frame_steps_decimate_evenly_and_keep_the_last():
     for n in range(1, 700):
         steps = frame_steps(n, 150)
@@ -395,3 +404,22 @@ def test_frame_steps_decimate_evenly_and_keep_the_last():
 def test_mission_figure_of_the_folder_is_strict_json(mission_dir):
     fig = mission_figure(read_mission_folder(mission_dir))
     json.dumps(fig, allow_nan=False)  # what the page holds is strict JSON
+
+
+def test_an_obstacle_too_small_to_see_also_gets_a_marker_where_the_csv_puts_it(mission_dir):
+    data = read_mission_folder(mission_dir)
+    for d in data.environment.doc["dynamic_obstacles"]:
+        d["radius"] = 0.2  # under 100 m / 300: less than a pixel in the page
+    fig = mission_figure(data)
+    by = roles(fig)
+    assert [fig["data"][i]["meta"]["name"] for i in by["obstacle-marker"]] == ["fish-1", "fish-2"]
+    obst = read_csv_rows(mission_dir / "obstacles.csv", "obstacle")
+    for f in fig["frames"][::10]:
+        drawn = dict(zip(f["traces"], f["data"], strict=True))
+        for i in by["obstacle-marker"]:
+            name = fig["data"][i]["meta"]["name"]
+            row = next(r for r in obst[name] if float(r["t"]) == float(f["name"]))
+            assert [drawn[i][c][0] for c in "xyz"] == [float(row[c]) for c in "xyz"]
+    # At its true size the sphere is still there.
+    sphere = fig["data"][by["obstacle"][0]]
+    assert sphere["meta"]["radius"] == 0.2

@@ -9,7 +9,8 @@ JavaScript is embedded — in any browser:
 - per AUV, in its colour of every auvfleet figure, the global path (dashed) and the
   executed track; hovering a track shows AUV, t, depth, speed and altitude (and latitude,
   longitude in a geo scenario); one legend entry per AUV toggles all of its traces;
-- the moving obstacles as spheres of their true radius, with their tracks;
+- the moving obstacles as spheres of their true radius, with their tracks (and a marker
+  where a sphere would be too small to see, e.g. a 20 m boat in a 30 km sea);
 - a time slider with play / pause that moves every AUV and obstacle together;
 - the current of each layer as arrows (cones at the layer's height, at t = 0), hidden
   until chosen in the "currents" menu or the legend.
@@ -90,6 +91,9 @@ MAX_SURFACE = 120
 MAX_FRAMES = 150
 #: Points drawn per executed track, at most.
 MAX_TRACK_POINTS = 1500
+#: A moving obstacle whose radius is below the domain's span / TINY_SPHERE also gets a
+#: marker (its sphere would be a pixel or less).
+TINY_SPHERE = 300.0
 #: Current arrows per side of a layer, at most.
 MAX_ARROWS = 12
 _GL_RATIO = {"plotGlPixelRatio": 1}
@@ -173,8 +177,9 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
 
     Every trace carries ``meta`` = ``{"role": ..., "name": ...}``: roles ``seabed``,
     ``solid``, ``global`` / ``track`` / ``auv`` (an AUV's global path, executed track and
-    moving marker), ``obstacle-track`` / ``obstacle`` (a moving obstacle's track and
-    sphere), ``current`` (one layer's arrows).
+    moving marker), ``obstacle-track`` / ``obstacle`` / ``obstacle-marker`` (a moving
+    obstacle's track, sphere, and the marker of one too small to see), ``current`` (one
+    layer's arrows).
     """
     plan, env = data.plan, data.environment
     z_surface = float(plan["z_surface"])
@@ -246,6 +251,8 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
             }
         )
     radii = {d["name"]: float(d["radius"]) for d in env.doc.get("dynamic_obstacles", [])}
+    domain = env.doc["domain"]
+    span = max(domain["x"][1] - domain["x"][0], domain["y"][1] - domain["y"][0])
     unit, faces = icosphere()
     for name, obs in data.obstacles.items():
         traces.append(
@@ -293,6 +300,32 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
                 "hovertemplate": f"<b>{name}</b> (moving, r {radii[name]:g} m)<extra></extra>",
             }
         )
+        if radii[name] < span / TINY_SPHERE:
+            # Drawn to scale, the sphere would be under a pixel (a 20 m boat in a 30 km
+            # sea): a marker shows where it is, the sphere stays true to size.
+            animated.append(len(traces))
+            for f, k in enumerate(at):
+                frame_data[f].append(
+                    {
+                        "x": [float(obs["x"][k])],
+                        "y": [float(obs["y"][k])],
+                        "z": [float(obs["z"][k])],
+                    }
+                )
+            traces.append(
+                {
+                    "type": "scatter3d",
+                    "mode": "markers",
+                    "name": name,
+                    "legendgroup": name,
+                    "showlegend": False,
+                    "meta": {"role": "obstacle-marker", "name": name},
+                    **frame_data[0][-1],
+                    "marker": {"size": 5, "color": _DYNAMIC, "symbol": "diamond"},
+                    "hovertemplate": f"<b>{name}</b> (moving, r {radii[name]:g} m: a point at "
+                    "this scale)<extra></extra>",
+                }
+            )
     currents = _current_traces(env, z_surface)
     first_current = len(traces)
     traces += currents

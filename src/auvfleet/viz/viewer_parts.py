@@ -34,8 +34,9 @@ _BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
 
 
 def frame_label(t: float) -> str:
-    """A frame's name and slider label: the time [s] with one decimal."""
-    return f"{t:.1f}"
+    """A frame's name and slider label: the time [s] as the CSV files write it (4
+    decimals), trailing zeros dropped — unique for every distinct time of the trace."""
+    return f"{t:.4f}".rstrip("0").rstrip(".")
 
 
 def rounded(a, decimals: int = 2) -> list:
@@ -163,7 +164,10 @@ def scene_layout(domain: dict[str, list[float]], title: str) -> dict[str, Any]:
         "legend": {
             "x": 0.01,
             "y": 0.92,
-            "bgcolor": "rgba(255,255,255,0.8)",
+            # Dark, so that every AUV colour reads (the palette, made for the seabed's
+            # colours, has white and yellow).
+            "bgcolor": "rgba(32,42,56,0.85)",
+            "font": {"color": "#f2f2f2"},
             "groupclick": "togglegroup",
         },
         "uirevision": "auvfleet",
