@@ -294,6 +294,7 @@ def test_run_that_does_not_reach_its_goals_exits_3_with_the_reason(
     )  # fmt: skip
     assert res.returncode == 3, res.stderr
     assert "unreached goal: a" in res.stderr and "Traceback" not in res.stderr
+    assert not (out / "mission.html").exists()  # a figure: not with --no-figures
     doc = json.loads((out / "result.json").read_text())
     assert doc["mission"]["reached"] == {"a": False, "b": False}
     assert doc["mission"]["sim_time"] == pytest.approx(5.0)
