@@ -125,7 +125,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     view.add_argument("folder", metavar="DIR", help="a folder written by run or plan")
     view.add_argument(
-        "--out", default=None, metavar="FILE", help="file to write (default: DIR/mission.html)"
+        "--out",
+        default=None,
+        metavar="FILE",
+        help="file to write (default: DIR/mission.html, or DIR/plan.html for a plan folder)",
     )
 
     from auvfleet.reproduce.run import CHOICES
@@ -803,11 +806,11 @@ def _cmd_export(args) -> int:
 def _write_viewer(out: Path) -> list[Path]:
     """``mission.html`` of a finished run; a failure to write it is said on stderr and
     does not change the run's result (its files are all written already)."""
-    from auvfleet.viz.mission_html import view_folder
-
     try:
+        from auvfleet.viz.mission_html import view_folder
+
         return [view_folder(out)]
-    except Exception as exc:  # the viewer must never hide the mission's outcome
+    except Exception as exc:  # the viewer (even a missing plotly) must not hide the outcome
         print(f"note: mission.html not written: {exc}", file=sys.stderr)
         return []
 
