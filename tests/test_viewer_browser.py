@@ -28,8 +28,6 @@ import pytest
 
 from test_viewer import read_csv_rows
 
-pytestmark = pytest.mark.slow
-
 #: Chromium's switches: headless, no sandbox (root in a container), software rendering,
 #: and nothing that would reach the network.
 CHROMIUM_ARGS = [
@@ -158,6 +156,7 @@ def _click_slider(page, fraction: float) -> tuple[int, float]:
     return int(step[0]), float(step[1])
 
 
+@pytest.mark.slow
 def test_run_writes_mission_html_and_view_rewrites_it_the_same(run_dir, tmp_path, cli):
     page = run_dir / "mission.html"
     assert page.is_file() and 0 < page.stat().st_size <= 10_000_000
@@ -166,12 +165,14 @@ def test_run_writes_mission_html_and_view_rewrites_it_the_same(run_dir, tmp_path
     assert (tmp_path / "again.html").read_bytes() == page.read_bytes()
 
 
+@pytest.mark.slow
 def test_page_shows_no_javascript_errors(browser_page):
     page, errors = browser_page
     page.wait_for_timeout(300)
     assert errors == []
 
 
+@pytest.mark.slow
 def test_page_holds_one_marker_per_auv_and_one_sphere_per_obstacle(browser_page, run_dir):
     page, _ = browser_page
     roles = _roles(page)
@@ -185,6 +186,7 @@ def test_page_holds_one_marker_per_auv_and_one_sphere_per_obstacle(browser_page,
     assert sum(r["role"] == "solid" for r in roles) == 2
 
 
+@pytest.mark.slow
 def test_moving_the_slider_moves_the_auvs_to_the_csv_positions(browser_page, run_dir, tmp_path):
     page, errors = browser_page
     roles = _roles(page)
@@ -224,6 +226,7 @@ def test_moving_the_slider_moves_the_auvs_to_the_csv_positions(browser_page, run
     assert errors == []
 
 
+@pytest.mark.slow
 def test_slider_step_redraw_time_is_measured(browser_page):
     page, errors = browser_page
     times = page.evaluate(
@@ -245,3 +248,15 @@ def test_slider_step_redraw_time_is_measured(browser_page):
     assert len(times) == 15 and all(t > 0 for t in times)
     print(f"\nslider-step redraw in headless Chromium: median {statistics.median(times):.1f} ms")
     assert errors == []
+
+
+def test_without_a_browser_the_tests_skip_or_with_require_browser_fail(monkeypatch):
+    import test_viewer_browser as me
+
+    monkeypatch.setattr(me, "chromium_path", lambda: None)
+    monkeypatch.delenv("AUVFLEET_REQUIRE_BROWSER", raising=False)
+    with pytest.raises(pytest.skip.Exception, match="no Chromium at /usr/bin/chromium"):
+        me.require_browser()
+    monkeypatch.setenv("AUVFLEET_REQUIRE_BROWSER", "1")
+    with pytest.raises(pytest.fail.Exception, match="AUVFLEET_REQUIRE_BROWSER=1 but no Chromium"):
+        me.require_browser()
