@@ -327,13 +327,14 @@ def test_geo_scenario_shows_latitude_and_longitude(tmp_path, small_scenario_text
     assert (lat0, lon0) == pytest.approx(GEO["origin"], abs=1e-5)  # the corner x = y = 0
 
 
-def test_view_of_a_plan_folder_writes_plan_html(tmp_path, mission_dir):
+def test_view_of_a_plan_folder_writes_plan_html(tmp_path, mission_dir, cli):
     folder = tmp_path / "plan"
     folder.mkdir()
     plan = json.loads((mission_dir / "result.json").read_text("utf-8"))["plan"]
     (folder / "plan.json").write_text(json.dumps(plan), "utf-8")
-    path = view_folder(folder)
-    assert path == folder / "plan.html"
+    res = cli("view", folder)
+    assert res.returncode == 0 and "plan.html shows the paths only" in res.stderr
+    path = folder / "plan.html"
     fig = figure_of_html(path.read_text("utf-8"))
     assert fig["frames"] == []
     assert {role: len(ix) for role, ix in roles(fig).items()} == {"global": 2}

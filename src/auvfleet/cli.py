@@ -823,6 +823,13 @@ def _cmd_view(args) -> int:
         print(f"wrote          {view_folder(args.folder, args.out)}")
     except FolderError as exc:
         raise UsageError(str(exc)) from None
+    folder = Path(args.folder)
+    if not (folder / "result.json").is_file() and not (folder / "environment.npz").is_file():
+        print(
+            f"note: {folder} has no environment.json / environment.npz: plan.html shows the "
+            "paths only (`auvfleet env SCENARIO --out DIR` writes them)",
+            file=sys.stderr,
+        )
     return EXIT_OK
 
 
