@@ -33,7 +33,7 @@ Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
   last); a sphere is an icosphere of 42 vertices; at most :data:`MAX_ARROWS` ×
   :data:`MAX_ARROWS` arrows per current layer; coordinates are rounded to 1 cm.
 
-The default mission's ``mission.html`` is about 5.5 MB (``benchmarks/bench_viewer.py``).
+The default mission's ``mission.html`` is about 6.0 MB (``benchmarks/bench_viewer.py``).
 Frame and units follow docs/model.md: ENU, z up, metres, seconds; depth = z_surface − z.
 """
 
