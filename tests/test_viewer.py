@@ -37,7 +37,7 @@ from auvfleet.viz.mission_html import (
     mission_figure,
     view_folder,
 )
-from auvfleet.viz.viewer_parts import frame_label
+from auvfleet.viz.viewer_parts import colourscale, frame_label
 
 STEPS = 400
 DT = 0.5
@@ -437,3 +437,18 @@ def test_a_viewer_that_fails_does_not_change_the_runs_outcome(tmp_path, monkeypa
     assert cli._write_viewer(tmp_path) == []  # nothing written, nothing raised
     err = capsys.readouterr().err
     assert err == "note: mission.html not written: no room on the device\n"
+
+
+@pytest.mark.parametrize("name", ["deep", "speed"])
+def test_colourscales_are_cmoceans_colours(name):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import cmocean
+    cmap = getattr(cmocean.cm, name)
+    scale = colourscale(name, 16)
+    assert [s for s, _ in scale] == pytest.approx(np.linspace(0.0, 1.0, 16).tolist())
+    for s, colour in scale:
+        want = "rgb({},{},{})".format(*(round(255 * c) for c in cmap(s)[:3]))
+        assert colour == want, s

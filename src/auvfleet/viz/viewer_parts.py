@@ -7,7 +7,9 @@ play / pause and current menus. Units are metres and seconds (ENU, z up).
 
 from __future__ import annotations
 
+import importlib.util
 import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -52,17 +54,35 @@ def rounded(a, decimals: int = 2) -> list:
 
 
 def colourscale(name: str, n: int = 16) -> list[list]:
-    """cmocean's colormap ``name`` as a plotly colorscale of ``n`` stops."""
-    with warnings.catch_warnings():
+    """cmocean's colormap ``name`` as a plotly colorscale of ``n`` stops.
+
+    The colours are cmocean's own table (``cmocean/rgb/<name>-rgb.txt``, 256 rows), picked
+    as its ``ListedColormap`` picks them, read without importing cmocean: its import
+    builds every colormap through matplotlib, most of a second of ``auvfleet view``.
+    """
+    table = _cmocean_table(name)
+    stops = np.linspace(0.0, 1.0, n)
+    rows = np.minimum((stops * len(table)).astype(int), len(table) - 1)
+    return [
+        [float(s), "rgb({},{},{})".format(*(round(255 * c) for c in table[r]))]
+        for s, r in zip(stops, rows, strict=True)
+    ]
+
+
+def _cmocean_table(name: str) -> np.ndarray:
+    """cmocean's RGB table (N, 3) in [0, 1] of the colormap ``name``."""
+    spec = importlib.util.find_spec("cmocean")  # finds the package without running it
+    for base in (spec.submodule_search_locations or []) if spec else []:
+        path = Path(base) / "rgb" / f"{name}-rgb.txt"
+        if path.is_file():
+            return np.loadtxt(path)
+    with warnings.catch_warnings():  # another layout: ask cmocean itself
         # As in environment_figures: cmocean 3.0 builds its maps with an argument
         # matplotlib 3.11 deprecates; the maps are fine.
         warnings.filterwarnings("ignore", "Passing 'N' to ListedColormap", DeprecationWarning)
         import cmocean
     cmap = getattr(cmocean.cm, name)
-    stops = np.linspace(0.0, 1.0, n)
-    return [
-        [float(s), "rgb({},{},{})".format(*(round(255 * c) for c in cmap(s)[:3]))] for s in stops
-    ]
+    return np.asarray(cmap(np.linspace(0.0, 1.0, cmap.N)))[:, :3]
 
 
 def solid_traces(doc: dict[str, Any], z_surface: float) -> list[dict[str, Any]]:
