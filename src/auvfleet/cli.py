@@ -118,6 +118,19 @@ def _parser() -> argparse.ArgumentParser:
         "--out", default=None, metavar="DIR", help="where to write (default: DIR itself)"
     )
 
+    view = sub.add_parser(
+        "view",
+        help="write mission.html (or plan.html), the interactive 3-D viewer, from a folder "
+        "that run (or plan) wrote",
+    )
+    view.add_argument("folder", metavar="DIR", help="a folder written by run or plan")
+    view.add_argument(
+        "--out",
+        default=None,
+        metavar="FILE",
+        help="file to write (default: DIR/mission.html, or DIR/plan.html for a plan folder)",
+    )
+
     from auvfleet.reproduce.run import CHOICES
 
     rep = sub.add_parser(
@@ -748,6 +761,7 @@ def _cmd_run(args) -> int:
             colours=auv_colours(scenario),
         )
         written += figures
+        written += _write_viewer(out)
     _print_mission_summary(result, time.perf_counter() - wall0)
     for path in written:
         print(f"wrote          {path}")
@@ -786,6 +800,36 @@ def _cmd_export(args) -> int:
 
     for path in _mission_files(export_folder, args.folder, args.out):
         print(f"wrote          {path}")
+    return EXIT_OK
+
+
+def _write_viewer(out: Path) -> list[Path]:
+    """``mission.html`` of a finished run; a failure to write it is said on stderr and
+    does not change the run's result (its files are all written already)."""
+    try:
+        from auvfleet.viz.mission_html import view_folder
+
+        return [view_folder(out)]
+    except Exception as exc:  # the viewer (even a missing plotly) must not hide the outcome
+        print(f"note: mission.html not written: {exc}", file=sys.stderr)
+        return []
+
+
+def _cmd_view(args) -> int:
+    """Write the viewer page of an existing result folder."""
+    from auvfleet.viz.mission_html import FolderError, view_folder
+
+    try:
+        print(f"wrote          {view_folder(args.folder, args.out)}")
+    except FolderError as exc:
+        raise UsageError(str(exc)) from None
+    folder = Path(args.folder)
+    if not (folder / "result.json").is_file() and not (folder / "environment.npz").is_file():
+        print(
+            f"note: {folder} has no environment.json / environment.npz: plan.html shows the "
+            "paths only (`auvfleet env SCENARIO --out DIR` writes them)",
+            file=sys.stderr,
+        )
     return EXIT_OK
 
 
@@ -961,6 +1005,7 @@ def main(argv: list[str] | None = None) -> int:
         "run": _cmd_run,
         "reproduce": _cmd_reproduce,
         "export": _cmd_export,
+        "view": _cmd_view,
     }
     try:
         return handlers[args.command](args)
