@@ -469,11 +469,60 @@ def test_a_failing_task_is_reported_not_stored_and_run_again(
     code, _, err = _cli(capsys, *args)
     monkeypatch.undo()
     assert code == 3
-    assert "task failed: init imopso seed 1: RuntimeError: disk on fire" in err
+    lines = err.strip().splitlines()
+    assert lines[-1].startswith("reproduce: 1 of 3 tasks failed: init imopso seed 1: ")
+    assert "RuntimeError: disk on fire" in lines[-1]
     assert len(list((tmp_path / "tasks").glob("*.json"))) == 2
     assert not (tmp_path / "init.csv").exists()  # no table from a partial sweep
     code, out, _ = _cli(capsys, *args)
     assert code == 0 and "1 tasks computed, 2 reused" in out
+
+
+def test_reproduce_raises_naming_the_failed_tasks_instead_of_an_empty_outcome(
+    scenario_file, tmp_path, monkeypatch
+):
+    import auvfleet.reproduce.engine as engine
+    from auvfleet.reproduce.run import ReproductionFailed, reproduce
+    from auvfleet.scenario.load import load_scenario
+
+    def broken(spec, loaded):
+        raise OSError(f"no space left for seed {spec.seed}")
+
+    monkeypatch.setattr(engine, "execute", broken)
+    loaded = load_scenario(str(scenario_file))
+    with pytest.raises(ReproductionFailed) as info:
+        reproduce("init", loaded, tmp_path, seeds=range(5), workers=1, figures=False)
+    exc = info.value
+    assert [spec.seed for spec, _ in exc.failed] == [0, 1, 2, 3, 4]
+    text = str(exc)
+    assert "\n" not in text
+    assert text.startswith("5 of 5 tasks failed: init imopso seed 0: OSError: no space left")
+    assert text.endswith("; and 2 more")  # three named, the rest counted
+
+
+@pytest.mark.slow  # spawns two worker processes that import auvfleet (~5 s)
+def test_a_script_without_a_main_guard_gets_an_error_that_says_so(scenario_file, tmp_path):
+    """The README's snippet pasted into a script without ``if __name__ == "__main__":``:
+    the spawned workers re-run the script and the pool breaks. reproduce() must raise,
+    saying why, not return an empty outcome."""
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from pathlib import Path\n"
+        "from auvfleet.scenario import load_scenario\n"
+        "from auvfleet.reproduce.run import reproduce\n"
+        f"loaded = load_scenario({str(scenario_file)!r})\n"
+        f"outcome = reproduce('init', loaded, Path({str(tmp_path / 'out')!r}), "
+        "seeds=range(2), workers=2, figures=False)\n"
+        "print('returned', len(outcome.sections))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert proc.returncode == 1 and "returned" not in proc.stdout
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("auvfleet.reproduce.run.ReproductionFailed: 2 of 2 tasks failed")
+    assert 'if __name__ == "__main__":' in last
 
 
 @pytest.mark.slow

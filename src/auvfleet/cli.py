@@ -853,7 +853,7 @@ def _cmd_reproduce(args) -> int:
     import signal
 
     from auvfleet.reproduce.engine import SchedulerError, SweepInterrupted
-    from auvfleet.reproduce.run import reproduce
+    from auvfleet.reproduce.run import ReproductionFailed, reproduce
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
@@ -879,6 +879,10 @@ def _cmd_reproduce(args) -> int:
     except SchedulerError as exc:
         bar.close()
         raise UsageError(str(exc)) from None
+    except ReproductionFailed as exc:
+        bar.close()
+        print(f"reproduce: {exc}; the finished tasks are stored in {out / 'tasks'}", file=sys.stderr)
+        return EXIT_NOT_SUCCESS
     except SweepInterrupted as exc:
         bar.close()
         print(
@@ -895,7 +899,7 @@ def _cmd_reproduce(args) -> int:
         print(f"redone (corrupt task file): {line}", file=sys.stderr)
     print(
         f"reproduce {args.experiment} — {loaded.scenario.name}, {args.seeds} seeds: "
-        f"{sweep.computed} tasks computed, {sweep.reused} reused, {len(sweep.failed)} failed"
+        f"{sweep.computed} tasks computed, {sweep.reused} reused"
         + (f" ({sweep.derived} plans taken from the missions' results)" if sweep.derived else "")
         + "; "
         f"wall time {outcome.wall_s:.1f} s"

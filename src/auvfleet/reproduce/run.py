@@ -27,7 +27,7 @@ from .report import write_reports
 from .sections import Section, write_csv
 from .store import TaskStore
 
-__all__ = ["CHOICES", "ReproduceOutcome", "reproduce"]
+__all__ = ["CHOICES", "ReproduceOutcome", "ReproductionFailed", "reproduce"]
 
 #: What ``auvfleet reproduce`` accepts, in report order.
 CHOICES = (*EXPERIMENTS, "all")
@@ -42,10 +42,48 @@ class ReproduceOutcome:
 
     @property
     def problems(self) -> list[str]:
-        out = [f"task failed: {spec.label}: {why}" for spec, why in self.sweep.failed]
+        """What the summaries found wrong (a table that could not be made, ...)."""
+        out = []
         for s in self.sections:
             out += [f"{s.experiment}: {p}" for p in s.problems]
         return out
+
+
+class ReproductionFailed(RuntimeError):
+    """Tasks of the sweep failed, so nothing was summarised (the tables would be partial).
+
+    The message is one line: how many tasks failed, the first few with their errors, and
+    a hint when the worker processes could not start at all. The finished tasks stay
+    stored under ``OUT/tasks/``; running the same call again retries only the failed ones.
+
+    Attributes
+    ----------
+    failed : list of (TaskSpec, str)
+        Every failed task and its error (first line).
+    sweep : SweepReport
+        The whole sweep, finished tasks included.
+    """
+
+    #: Failures named in the message; the rest are counted.
+    SHOWN = 3
+
+    def __init__(self, sweep: SweepReport) -> None:
+        self.sweep = sweep
+        self.failed = list(sweep.failed)
+        total = len(sweep.results) + len(self.failed)
+        named = "; ".join(f"{spec.label}: {why}" for spec, why in self.failed[: self.SHOWN])
+        more = len(self.failed) - self.SHOWN
+        text = f"{len(self.failed)} of {total} tasks failed: {named}"
+        if more > 0:
+            text += f"; and {more} more"
+        if any("BrokenProcessPool" in why for _, why in self.failed):
+            # A spawned worker re-imports the caller's main module: a script without the
+            # guard starts the sweep again inside every worker, which kills the pool.
+            text += (
+                " (the worker processes could not start: a script that calls reproduce() "
+                'with workers > 1 must run it under `if __name__ == "__main__":`)'
+            )
+        super().__init__(text)
 
 
 def reproduce(
@@ -64,8 +102,14 @@ def reproduce(
 ) -> ReproduceOutcome:
     """Run one experiment (or ``all``) and write its tables, figures and report.
 
-    When a task fails, nothing is summarised (the tables would be partial): the outcome
-    lists the failures and the finished tasks stay stored for the next run.
+    Raises
+    ------
+    ReproductionFailed
+        When a task fails: nothing is summarised (the tables would be partial), the
+        exception names the failed tasks and why, and the finished tasks stay stored for
+        the next run.
+    SweepInterrupted
+        On Ctrl-C (or SIGTERM turned into KeyboardInterrupt by the caller).
     """
     if experiment not in CHOICES:
         raise ValueError(f"experiment: unknown {experiment!r} (choose from {', '.join(CHOICES)})")
@@ -81,10 +125,9 @@ def reproduce(
         scheduler=scheduler,
         progress=progress,
     )
-    outcome = ReproduceOutcome(sweep)
     if sweep.failed:
-        outcome.wall_s = time.perf_counter() - t0
-        return outcome
+        raise ReproductionFailed(sweep)
+    outcome = ReproduceOutcome(sweep)
     for name in names:
         section = EXPERIMENTS[name].summarise(setup, sweep.results)
         for table in section.tables + section.data_tables:
