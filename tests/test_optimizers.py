@@ -8,6 +8,8 @@ sign error must miss those bounds, which shows the bounds discriminate.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -18,8 +20,10 @@ from auvfleet.planning.optimizers import (
     OptimizeResult,
     Problem,
     available,
+    canonical_name,
     get_optimizer,
     optimizer_parameters,
+    parameter_ranges,
     parse_param,
     pso_velocity,
     register,
@@ -578,5 +582,67 @@ def test_equal_start_seeding_gives_every_optimizer_imopsos_initial_swarm(small_s
 
     get_optimizer("pso", particles=24, iterations=1).minimize(Uniform(), np.random.default_rng(11))
     assert not np.array_equal(uniform[0], first["imopso"])
-    with pytest.raises(ValueError, match="seeding must be one of uniform, channels"):
+    with pytest.raises(ValueError, match=r"seeding.*one of uniform, channels"):
         get_optimizer("ga", seeding="voronoi")
+
+
+# ------------------------------------------------------------------------ parameter ranges
+
+
+@pytest.mark.parametrize("name", available())
+def test_every_parameter_has_a_range_that_holds_its_default(name):
+    defaults = optimizer_parameters(name)
+    ranges = parameter_ranges(name)
+    assert list(ranges) == list(defaults)
+    for key, default in defaults.items():
+        if isinstance(default, bool):
+            assert ranges[key] is None  # true or false
+        else:
+            assert ranges[key] is not None, key
+            assert ranges[key].contains(default), (key, default, str(ranges[key]))
+
+
+@pytest.mark.parametrize(
+    ("name", "key", "text", "shown"),
+    [
+        ("pso", "w", "1e9", "1e+09 is outside the allowed range [0, 1]"),
+        ("imopso", "w_max", "-5", "-5 is outside the allowed range [0, 1]"),
+        ("imopso", "levy_beta", "0", "0 is outside the allowed range (0, 2]"),
+        ("woa", "spiral_prob", "nan", "nan is outside the allowed range [0, 1]"),
+        ("ga", "tournament_size", "0", "0 is outside the allowed range >= 1"),
+        ("gwo", "seeding", "voronoi", "'voronoi' is not allowed (one of uniform, channels)"),
+    ],
+)
+def test_out_of_range_values_are_rejected_naming_the_range(name, key, text, shown):
+    with pytest.raises(ValueError, match=re.escape(f"parameter {key!r}: {shown}")):
+        parse_param(name, key, text)
+    value = text if key == "seeding" else float(text)
+    if key == "tournament_size":
+        value = int(text)
+    with pytest.raises(ValueError, match=re.escape(shown)):
+        get_optimizer(name, **{key: value})
+
+
+def test_range_bounds_themselves_follow_open_and_closed_ends():
+    assert parse_param("imopso", "levy_beta", "2") == 2.0  # (0, 2]: 2 allowed
+    assert parse_param("pso", "w", "0") == 0.0 and parse_param("pso", "w", "1") == 1.0
+    assert parse_param("pso", "vmax_fraction", "inf") == np.inf  # (0, inf]: no clamp
+
+
+def test_a_registered_optimizer_must_give_every_parameter_a_range():
+    class Unranged(Optimizer):
+        name = "unranged"
+
+        def __init__(self, *, particles=10, iterations=1, seeding="uniform", gain=1.0):
+            super().__init__(particles=particles, iterations=iterations, seeding=seeding)
+            self.gain = gain
+
+    with pytest.raises(TypeError, match="no range for gain"):
+        register(Unranged)
+    assert "unranged" not in available()
+
+
+def test_algorithm_names_are_case_insensitive():
+    assert canonical_name("IMOPSO") == "imopso" and canonical_name(" Pso ") == "pso"
+    with pytest.raises(ValueError, match="unknown optimizer 'SA'"):
+        canonical_name("SA")

@@ -331,5 +331,5 @@ def test_algorithm_sections_are_checked(small_text, write_scenario, capsys):
     assert code == 2
     assert err[0].startswith("planner.algorithm: unknown algorithm 'nope'")
     assert "algorithms.pso.bogus: unknown parameter" in err
-    assert "algorithms.pso.c1: expected float, got 'x'" in err
+    assert "algorithms.pso.c1: expected a number, got 'x'" in err
     assert err[-1].startswith("algorithms.zzz: unknown algorithm")

@@ -881,7 +881,9 @@ def _cmd_reproduce(args) -> int:
         raise UsageError(str(exc)) from None
     except ReproductionFailed as exc:
         bar.close()
-        print(f"reproduce: {exc}; the finished tasks are stored in {out / 'tasks'}", file=sys.stderr)
+        print(
+            f"reproduce: {exc}; the finished tasks are stored in {out / 'tasks'}", file=sys.stderr
+        )
         return EXIT_NOT_SUCCESS
     except SweepInterrupted as exc:
         bar.close()

@@ -23,7 +23,12 @@ from auvfleet.planning.objectives import (
     total_fitness,
     weighted_parts,
 )
-from auvfleet.planning.optimizers import OptimizeResult, get_optimizer, optimizer_parameters
+from auvfleet.planning.optimizers import (
+    OptimizeResult,
+    check_param,
+    get_optimizer,
+    optimizer_parameters,
+)
 from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import Envelope, ValidationReport, validate_fleet
@@ -68,7 +73,8 @@ def resolve_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]
     Raises
     ------
     ValueError
-        Naming an unknown algorithm or parameter.
+        Naming an unknown algorithm or parameter, or a value of the wrong type or outside
+        the parameter's range (:func:`~auvfleet.planning.optimizers.parameter_ranges`).
     """
     known = optimizer_parameters(algorithm)  # raises for an unknown algorithm
     params: dict[str, Any] = {
@@ -84,14 +90,12 @@ def resolve_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]
                     f"{where}: unknown parameter for {algorithm} "
                     f"(parameters: {', '.join(sorted(known))})"
                 )
+            problem = check_param(algorithm, key, value)  # type and range
+            if problem:
+                where = f"algorithms.{algorithm}.{key}" if source == "scenario" else key
+                raise ValueError(f"{where}: {problem}")
             default = known[key]
-            if isinstance(default, bool) and not isinstance(value, bool):
-                raise ValueError(f"{key}: expected true or false, got {value!r}")
-            if isinstance(default, (int, float)) and not isinstance(default, bool):
-                if isinstance(value, bool) or not isinstance(value, (int, float)):
-                    raise ValueError(f"{key}: expected a number, got {value!r}")
-                if isinstance(default, int) and not float(value).is_integer():
-                    raise ValueError(f"{key}: expected an integer, got {value!r}")
+            if isinstance(default, int | float) and not isinstance(default, bool):
                 value = type(default)(value)
             params[key] = value
     return params

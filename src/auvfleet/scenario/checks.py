@@ -23,8 +23,10 @@ def _duplicates(names: list[str], path: str) -> list[str]:
 
 
 def _algorithm_problems(scenario: Scenario) -> list[str]:
-    """Unknown optimizers or parameters in [planner] and [algorithms.*]."""
-    from auvfleet.planning.optimizers import available, optimizer_parameters
+    """Unknown optimizers, unknown parameters and values of the wrong type or outside
+    their range in [planner] and [algorithms.*] (the optimizers' own ranges,
+    :func:`~auvfleet.planning.optimizers.parameter_ranges`)."""
+    from auvfleet.planning.optimizers import available, check_param, optimizer_parameters
 
     names = available()
     problems = []
@@ -44,14 +46,9 @@ def _algorithm_problems(scenario: Scenario) -> list[str]:
             if key not in known:
                 problems.append(f"algorithms.{algorithm}.{key}: unknown parameter")
                 continue
-            default = known[key]
-            if isinstance(default, bool) != isinstance(value, bool) or (
-                isinstance(default, (int, float)) and isinstance(value, str)
-            ):
-                problems.append(
-                    f"algorithms.{algorithm}.{key}: expected {type(default).__name__}, "
-                    f"got {value!r}"
-                )
+            problem = check_param(algorithm, key, value)
+            if problem:
+                problems.append(f"algorithms.{algorithm}.{key}: {problem}")
     return problems
 
 

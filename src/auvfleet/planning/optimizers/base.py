@@ -58,15 +58,20 @@ from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
+from .ranges import NON_NEGATIVE_INT, POSITIVE_INT, Range, value_problem
 from .seeding import SEEDINGS, channel_seeded_population
 
 __all__ = [
     "OptimizeResult",
     "Optimizer",
     "Problem",
+    "Range",
     "available",
+    "canonical_name",
+    "check_param",
     "get_optimizer",
     "optimizer_parameters",
+    "parameter_ranges",
     "parse_param",
     "register",
 ]
@@ -193,6 +198,13 @@ class Optimizer:
     #: otherwise that iteration is only recorded (``stop_iteration``) and the run uses its
     #: full budget, keeping budgets equal across algorithms.
     halt_on_convergence: ClassVar[bool] = False
+    #: The allowed values of the constructor's parameters (booleans need none); a
+    #: subclass lists its own, those of its bases are inherited (:func:`parameter_ranges`).
+    param_ranges: ClassVar[dict[str, Range]] = {
+        "particles": POSITIVE_INT,
+        "iterations": NON_NEGATIVE_INT,
+        "seeding": Range(choices=SEEDINGS),
+    }
 
     def __init__(
         self, *, particles: int = 100, iterations: int = 100, seeding: str = "uniform"
@@ -479,7 +491,11 @@ def register(cls: OptimizerType) -> OptimizerType:
     existing = _REGISTRY.get(name)
     if existing is not None and existing.__qualname__ != cls.__qualname__:
         raise ValueError(f"optimizer name {name!r} is already used by {existing.__qualname__}")
-    _constructor_defaults(cls)  # fails now, not at the first lookup
+    defaults = _constructor_defaults(cls)  # fails now, not at the first lookup
+    ranges = _ranges(cls)
+    missing = [k for k, v in defaults.items() if not isinstance(v, bool) and k not in ranges]
+    if missing:
+        raise TypeError(f"{cls.__name__}.param_ranges gives no range for {', '.join(missing)}")
     _REGISTRY[name] = cls
     return cls
 
@@ -487,6 +503,20 @@ def register(cls: OptimizerType) -> OptimizerType:
 def available() -> list[str]:
     """Names of the registered optimizers, sorted."""
     return sorted(_REGISTRY)
+
+
+def canonical_name(name: str) -> str:
+    """The registered name of optimizer ``name``, whatever its case (``IMOPSO`` → ``imopso``).
+
+    Raises
+    ------
+    ValueError
+        If no optimizer has that name.
+    """
+    key = name.strip().lower()
+    if key not in _REGISTRY:
+        raise ValueError(f"unknown optimizer {name!r} (available: {', '.join(available())})")
+    return key
 
 
 def _lookup(name: str) -> type[Optimizer]:
@@ -498,13 +528,38 @@ def _lookup(name: str) -> type[Optimizer]:
         ) from None
 
 
+def _ranges(cls: type[Optimizer]) -> dict[str, Range]:
+    ranges: dict[str, Range] = {}
+    for klass in reversed(cls.__mro__):
+        ranges.update(getattr(klass, "param_ranges", None) or {})
+    return ranges
+
+
+def parameter_ranges(name: str) -> dict[str, Range | None]:
+    """The allowed values of every constructor parameter of optimizer ``name``, in
+    signature order (None for a boolean: true or false)."""
+    cls = _lookup(name)
+    ranges = _ranges(cls)
+    return {key: ranges.get(key) for key in _constructor_defaults(cls)}
+
+
+def check_param(name: str, key: str, value: Any) -> str | None:
+    """What is wrong with ``value`` for parameter ``key`` of optimizer ``name`` (its type
+    or its range), or None when it is allowed; an unknown ``key`` is a problem too."""
+    defaults = optimizer_parameters(name)
+    if key not in defaults:
+        return f"unknown parameter for {name} (parameters: {', '.join(defaults)})"
+    return value_problem(defaults[key], value, parameter_ranges(name)[key])
+
+
 def get_optimizer(name: str, **params: Any) -> Optimizer:
     """Build the registered optimizer ``name`` with the given constructor parameters.
 
     Raises
     ------
     ValueError
-        If ``name`` is not registered or a parameter is not one of its constructor's.
+        If ``name`` is not registered, a parameter is not one of its constructor's, or a
+        value is not of its type or outside its range (:func:`parameter_ranges`).
     """
     cls = _lookup(name)
     known = _constructor_defaults(cls)
@@ -513,6 +568,10 @@ def get_optimizer(name: str, **params: Any) -> Optimizer:
         raise ValueError(
             f"unknown parameter {unknown[0]!r} for {name} (parameters: {', '.join(known)})"
         )
+    for key, value in params.items():
+        problem = check_param(name, key, value)
+        if problem:
+            raise ValueError(f"parameter {key!r} of {name}: {problem}")
     return cls(**params)
 
 
@@ -537,8 +596,9 @@ def parse_param(name: str, key: str, text: str) -> Any:
     Raises
     ------
     ValueError
-        ``unknown parameter 'foo' for pso (parameters: …)`` or
-        ``parameter 'w': expected a number, got 'abc'``.
+        ``unknown parameter 'foo' for pso (parameters: …)``,
+        ``parameter 'w': expected a number, got 'abc'`` or
+        ``parameter 'w': 1e+09 is outside the allowed range [0, 1]``.
     """
     defaults = optimizer_parameters(name)
     if key not in defaults:
@@ -550,25 +610,30 @@ def parse_param(name: str, key: str, text: str) -> Any:
     # bool before int: bool is a subclass of int.
     if isinstance(default, bool):
         lowered = value.lower()
-        if lowered in ("true", "false"):
-            return lowered == "true"
-        raise ValueError(f"parameter {key!r}: expected true or false, got {text!r}")
-    if isinstance(default, int):
+        if lowered not in ("true", "false"):
+            raise ValueError(f"parameter {key!r}: expected true or false, got {text!r}")
+        parsed: Any = lowered == "true"
+    elif isinstance(default, int):
         try:
-            return int(value)
+            parsed = int(value)
         except ValueError:
             raise ValueError(f"parameter {key!r}: expected an integer, got {text!r}") from None
-    if isinstance(default, float):
+    elif isinstance(default, float):
         try:
-            return float(value)
+            parsed = float(value)
         except ValueError:
             raise ValueError(f"parameter {key!r}: expected a number, got {text!r}") from None
-    if isinstance(default, str):
-        return text
-    raise ValueError(
-        f"parameter {key!r} of {name} has a default of type {type(default).__name__}, "
-        "which cannot be set from text"
-    )
+    elif isinstance(default, str):
+        parsed = text
+    else:
+        raise ValueError(
+            f"parameter {key!r} of {name} has a default of type {type(default).__name__}, "
+            "which cannot be set from text"
+        )
+    problem = value_problem(default, parsed, parameter_ranges(name)[key])
+    if problem:
+        raise ValueError(f"parameter {key!r}: {problem}")
+    return parsed
 
 
 def _constructor_defaults(cls: type[Optimizer]) -> dict[str, Any]:
