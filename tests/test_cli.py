@@ -52,7 +52,11 @@ def test_env_writes_figures_and_exports(tmp_path, small_scenario_text, cli):
     res = cli("env", str(scen), "--out", str(out))
     assert res.returncode == 0, res.stderr
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["currents.png", "environment.json", "environment.npz", "environment.png"]
+    files = ["currents.png", "environment.json", "environment.npz", "environment.png"]
+    assert names == ["auvfleet.json", *files]
+    manifest = json.loads((out / "auvfleet.json").read_text())
+    assert manifest["command"] == "env" and manifest["files"] == files
+    assert manifest["status"] == "ok" and manifest["scenario"] == str(scen)
     for png in ("currents.png", "environment.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

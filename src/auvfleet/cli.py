@@ -12,6 +12,8 @@ import time
 from pathlib import Path
 
 from auvfleet import __version__
+from auvfleet.cli_help import DEFAULT_REPRODUCE_OUT, main_epilog, param_epilog, scenario_help
+from auvfleet.cli_output import DEFAULT_FOLDERS, OutputFolder, OutputFolderError
 from auvfleet.scenario.load import (
     BUILTIN_SCENARIOS,
     LoadedScenario,
@@ -24,8 +26,6 @@ EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_NOT_SUCCESS = 3
 
-DEFAULT_OUT = "auvfleet-out"
-DEFAULT_REPRODUCE_OUT = "auvfleet-reproduction"
 EXIT_INTERRUPTED = 130
 
 
@@ -33,10 +33,15 @@ class UsageError(Exception):
     """Bad input found by the CLI itself (a directory that cannot be made, ...)."""
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(algorithm: str | None = None) -> argparse.ArgumentParser:
+    """The command line; ``algorithm`` (from ``--algorithm`` on it) narrows the ``--param``
+    keys that ``plan --help`` and ``run --help`` list to that algorithm's."""
+    raw = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(
         prog="auvfleet",
         description="Plan and simulate cooperative missions for fleets of AUVs.",
+        epilog=main_epilog(),
+        formatter_class=raw,
     )
     parser.add_argument("--version", action="version", version=f"auvfleet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -79,15 +84,20 @@ def _parser() -> argparse.ArgumentParser:
     _add_scenario_argument(env)
     _add_common_run_options(env)
 
-    plan = sub.add_parser("plan", help="plan all AUVs' global paths with one optimizer")
+    plan = sub.add_parser(
+        "plan",
+        help="plan all AUVs' global paths with one optimizer",
+        epilog=param_epilog(algorithm),
+        formatter_class=raw,
+    )
     _add_scenario_argument(plan)
-    _add_plan_options(plan)
+    _add_plan_options(plan, "plan")
 
     init = sub.add_parser(
         "init-quality", help="compare the initialisations of IMOPSO (the paper's Figs 3-5)"
     )
     _add_scenario_argument(init)
-    init.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(init, "init-quality")
     init.add_argument(
         "--particles",
         type=_positive_int,
@@ -103,10 +113,13 @@ def _parser() -> argparse.ArgumentParser:
     init.add_argument("--no-figures", action="store_true", help="write the data files only")
 
     run = sub.add_parser(
-        "run", help="the main job: plan the fleet, fly the mission, write results and figures"
+        "run",
+        help="the main job: plan the fleet, fly the mission, write results and figures",
+        epilog=param_epilog(algorithm),
+        formatter_class=raw,
     )
     _add_scenario_argument(run)
-    _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
+    _add_plan_options(run, "run", seed_help="seed of the planner and the mission (default 0)")
 
     export = sub.add_parser(
         "export",
@@ -141,7 +154,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="run the tasks on this Dask distributed scheduler, e.g. tcp://host:8786",
     )
-    rep.add_argument("--out", default=DEFAULT_REPRODUCE_OUT, metavar="DIR", help="output directory")
+    rep.add_argument(
+        "--out",
+        default=DEFAULT_REPRODUCE_OUT,
+        metavar="DIR",
+        help="output directory (default: %(default)s)",
+    )
     rep.add_argument(
         "--particles",
         type=_positive_int,
@@ -158,17 +176,29 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_plan_options(p: argparse.ArgumentParser, seed_help: str = "") -> None:
+def _add_out(p: argparse.ArgumentParser, command: str) -> None:
+    p.add_argument(
+        "--out",
+        default=DEFAULT_FOLDERS[command],
+        metavar="DIR",
+        help="output directory (default: %(default)s; its auvfleet.json names what the "
+        "last run wrote, and the next run replaces those files)",
+    )
+
+
+def _add_plan_options(p: argparse.ArgumentParser, command: str, seed_help: str = "") -> None:
+    from auvfleet.planning.optimizers import available
+
     p.add_argument(
         "--algorithm",
         default=None,
         metavar="NAME",
-        help="a registered optimizer (default: the scenario's planner.algorithm)",
+        help=f"{', '.join(available())}, any case (default: the scenario's planner.algorithm)",
     )
     p.add_argument(
         "--seed", type=_seed, default=0, help=seed_help or "seed of the optimizer (default 0)"
     )
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(p, command)
     p.add_argument(
         "--particles",
         type=_positive_int,
@@ -186,7 +216,8 @@ def _add_plan_options(p: argparse.ArgumentParser, seed_help: str = "") -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="an optimizer parameter, e.g. --param w=0.6 (repeatable)",
+        help="an optimizer parameter, e.g. --param w=0.6 (repeatable; keys, defaults and "
+        "ranges below)",
     )
     p.add_argument("--no-figures", action="store_true", help="write the data files only")
 
@@ -197,12 +228,12 @@ def _add_scenario_argument(p: argparse.ArgumentParser) -> None:
         nargs="?",
         default="default",
         metavar="SCENARIO",
-        help="a scenario file or the name of a built-in scenario (default: %(default)s)",
+        help=scenario_help(),
     )
 
 
 def _add_common_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(p, "env")
     p.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed")
     p.add_argument("--no-figures", action="store_true", help="write the data files only")
 
@@ -236,7 +267,9 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
         if not sep or not key:
             raise UsageError(f"--param: expected KEY=VALUE, got {item!r}")
         # `--param imopso.chebyshev=false` names the algorithm as the scenario file does.
-        key = key.strip().removeprefix(f"{algorithm}.")
+        prefix, dot, rest = key.strip().partition(".")
+        if dot and prefix.lower() == algorithm:
+            key = rest
         try:
             params[key.strip()] = parse_param(algorithm, key.strip(), value.strip())
         except ValueError as exc:
@@ -244,7 +277,16 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
     return params
 
 
-def _out_dir(path: str) -> Path:
+def _out_dir(path: str, args=None) -> Path:
+    """The output folder ``path``, made if needed; for a command with a manifest
+    (:mod:`auvfleet.cli_output`), through ``args.outputs``, which removes an earlier
+    run's files and refuses another command's."""
+    folder = getattr(args, "outputs", None)
+    if folder is not None:
+        try:
+            return folder.open(path)
+        except OutputFolderError as exc:
+            raise UsageError(str(exc)) from None
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -422,7 +464,7 @@ def _write_environment(args) -> tuple[dict, list[Path], float]:
     from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     start = time.perf_counter()
     env = build_loaded(loaded, seed=args.seed)
     build_s = time.perf_counter() - start
@@ -464,14 +506,18 @@ def _planner_choice(args, scenario) -> tuple[str, dict]:
     """The algorithm and parameter overrides ``args`` ask for, checked before any output
     is written: an unknown algorithm, parameter or value is a usage error (exit 2) that
     leaves no folder behind."""
-    from auvfleet.planning.optimizers import available, get_optimizer
+    from auvfleet.planning.optimizers import available, canonical_name, get_optimizer
     from auvfleet.planning.plan import resolve_params
 
     algorithm = args.algorithm or scenario.planner.algorithm
-    if algorithm not in available():
+    try:
+        algorithm = canonical_name(algorithm)  # `--algorithm IMOPSO` is imopso
+    except ValueError:
         raise UsageError(
             f"--algorithm: unknown algorithm {algorithm!r} (available: {', '.join(available())})"
-        )
+        ) from None
+    if getattr(args, "outputs", None) is not None:
+        args.outputs.info["algorithm"] = algorithm  # the manifest names the one used
     params = _parse_params(algorithm, args.param)
     for key in ("particles", "iterations"):
         if getattr(args, key) is not None:
@@ -520,7 +566,7 @@ def _cmd_plan(args) -> int:
 
     loaded = load_scenario(args.scenario)
     choice = _planner_choice(args, loaded.scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     result, _, written, plan_doc = _plan(args, loaded, env, out, choice)
     written += _write_mission_files(out, plan_doc)
@@ -641,7 +687,7 @@ def _cmd_init_quality(args) -> int:
 
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     problem = problem_from_scenario(scenario, env)
     n = args.particles or scenario.planner.particles
@@ -698,7 +744,7 @@ def _cmd_run(args) -> int:
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
     choice = _planner_choice(args, scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
     plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out, choice)
@@ -782,9 +828,13 @@ def _mission_files(write, *args) -> list[Path]:
 
 def _cmd_export(args) -> int:
     """Write the vehicle and GIS files of an existing plan or result folder."""
+    from auvfleet.cli_output import add_to_manifest
     from auvfleet.io.mission_files import export_folder
 
-    for path in _mission_files(export_folder, args.folder, args.out):
+    written = _mission_files(export_folder, args.folder, args.out)
+    # Files written into a run's folder belong to it: the next run there removes them.
+    add_to_manifest(Path(args.out or args.folder), written)
+    for path in written:
         print(f"wrote          {path}")
     return EXIT_OK
 
@@ -957,8 +1007,9 @@ class _SweepProgress:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
-    args = _parser().parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser(_algorithm_in(argv)).parse_args(argv)
+    args.argv = argv
     handlers = {
         "scenario": _cmd_scenario,
         "env": _cmd_env,
@@ -968,8 +1019,21 @@ def main(argv: list[str] | None = None) -> int:
         "reproduce": _cmd_reproduce,
         "export": _cmd_export,
     }
+    if args.command in DEFAULT_FOLDERS:
+        args.outputs = OutputFolder(
+            args.command,
+            argv,
+            {
+                "scenario": args.scenario,
+                "seed": getattr(args, "seed", None),
+                "algorithm": getattr(args, "algorithm", None),
+            },
+        )
+    status, code = "failed", EXIT_BAD_INPUT
     try:
-        return handlers[args.command](args)
+        code = handlers[args.command](args)
+        status = {EXIT_OK: "ok", EXIT_NOT_SUCCESS: "not-success"}.get(code, "failed")
+        return code
     except ScenarioError as exc:
         for line in exc.problems:
             print(line, file=sys.stderr)
@@ -977,8 +1041,28 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # Ctrl-C: one line, no traceback; files are written atomically, so none is half
+        # written, and a folder this run made is removed (auvfleet.cli_output).
+        status, code = "interrupted", EXIT_INTERRUPTED
+        print("\ninterrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
+        status = "ok"
         return EXIT_OK
+    finally:
+        if getattr(args, "outputs", None) is not None:
+            args.outputs.close(status, code)
+
+
+def _algorithm_in(argv: list[str]) -> str | None:
+    """The value of ``--algorithm`` on the command line, if any (for ``--help``)."""
+    for i, item in enumerate(argv):
+        if item == "--algorithm" and i + 1 < len(argv):
+            return argv[i + 1]
+        if item.startswith("--algorithm="):
+            return item.partition("=")[2]
+    return None
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -34,7 +34,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import time
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -115,8 +114,7 @@ class OutputFolder:
         self.info = dict(info)
         self.path: Path | None = None
         self.created = False
-        self._before: dict[str, float] = {}
-        self._t0 = 0.0
+        self._before: dict[str, tuple[int, int, int]] = {}
         self._started = ""
 
     def open(self, path: str | os.PathLike) -> Path:
@@ -146,7 +144,6 @@ class OutputFolder:
                 ) from None
             self.created = True
         self.path = out
-        self._t0 = time.time()
         self._started = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
         self._before = _files(out)
         return out
@@ -160,13 +157,9 @@ class OutputFolder:
             shutil.rmtree(self.path, ignore_errors=True)
             return
         now = _files(self.path)
-        # Ours: new files, and files rewritten since the run began (atomic renames keep
-        # the new file's own time). A small margin for filesystems with coarse times.
-        mine = sorted(
-            name
-            for name, mtime in now.items()
-            if name not in self._before or mtime >= self._t0 - 1.0
-        )
+        # Ours: new files, and files rewritten since the run began (an atomic write is a
+        # new file renamed over the old one: another inode, another time).
+        mine = sorted(name for name, stamp in now.items() if self._before.get(name) != stamp)
         doc = {
             "manifest_version": 1,
             "command": self.command,
@@ -240,9 +233,9 @@ def _remove_empty_parents(folder: Path, root: Path) -> None:
         folder = folder.parent
 
 
-def _files(root: Path) -> dict[str, float]:
-    """Every file under ``root`` (relative ``/`` path → modification time), temporary
-    files of atomic writes excepted."""
+def _files(root: Path) -> dict[str, tuple[int, int, int]]:
+    """Every file under ``root`` (relative ``/`` path → inode, size, modification time
+    [ns]), temporary files of atomic writes excepted."""
     out = {}
     for dirpath, _, names in os.walk(root):
         for name in names:
@@ -250,7 +243,8 @@ def _files(root: Path) -> dict[str, float]:
                 continue
             p = Path(dirpath) / name
             try:
-                out[p.relative_to(root).as_posix()] = p.stat().st_mtime
+                st = p.stat()
+                out[p.relative_to(root).as_posix()] = (st.st_ino, st.st_size, st.st_mtime_ns)
             except OSError:
                 continue
     return out

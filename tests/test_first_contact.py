@@ -1,0 +1,247 @@
+"""What a new user meets first (issue 14, "first-contact fixes"): the help text, checked
+parameter ranges, output folders that never mix two runs, Ctrl-C without a traceback."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from auvfleet.cli_output import DEFAULT_FOLDERS, MANIFEST
+from auvfleet.planning.optimizers import available, optimizer_parameters, parameter_ranges
+from auvfleet.scenario.load import BUILTIN_SCENARIOS
+
+SRC = Path(__file__).parents[1] / "src"
+QUICK = ["--algorithm", "pso", "--particles", "6", "--iterations", "2", "--no-figures"]
+
+
+@pytest.fixture
+def scen(tmp_path, small_scenario_text) -> Path:
+    path = tmp_path / "small.toml"
+    path.write_text(small_scenario_text, encoding="utf-8")
+    return path
+
+
+def _manifest(folder: Path) -> dict:
+    return json.loads((folder / MANIFEST).read_text())
+
+
+# --- --help ---------------------------------------------------------------------------
+
+
+def test_main_help_names_algorithms_scenarios_and_default_folders(cli):
+    res = cli("--help")
+    assert res.returncode == 0
+    text = " ".join(res.stdout.split())  # argparse and textwrap fold lines
+    assert f"algorithms (--algorithm, any case): {', '.join(available())}" in text
+    assert f"built-in scenarios: {', '.join(BUILTIN_SCENARIOS)}" in text
+    for command, folder in DEFAULT_FOLDERS.items():
+        assert f"{command} {folder}/" in text
+    assert "reproduce auvfleet-reproduction/" in text
+
+
+@pytest.mark.parametrize("command", ["plan", "run"])
+def test_command_help_lists_every_param_key_with_its_default_and_range(cli, command):
+    res = cli(command, "--help")
+    assert res.returncode == 0
+    text = " ".join(res.stdout.split())
+    for name in available():
+        assert f" {name}: " in text
+        ranges = parameter_ranges(name)
+        for key, default in optimizer_parameters(name).items():
+            if key in ("particles", "iterations"):  # their own options
+                continue
+            shown = str(default).lower() if isinstance(default, bool) else str(default)
+            allowed = ranges[key]
+            if allowed is None:
+                assert f"{key}={shown}" in text
+            elif allowed.choices:
+                assert f"{key}={shown} {{{'|'.join(allowed.choices)}}}" in text
+            else:
+                assert f"{key}={shown} {allowed}" in text, key
+    assert f"(default: {DEFAULT_FOLDERS[command]};" in text
+    assert "a built-in scenario: " + ", ".join(BUILTIN_SCENARIOS) in text
+
+
+def test_help_after_an_algorithm_lists_only_its_params(cli):
+    text = cli("run", "--algorithm", "PSO", "--help").stdout
+    assert "pso: w=0.7298 [0, 1]" in text
+    assert "w_max" not in text and "imopso:" not in text
+
+
+# --- parameter ranges and algorithm names -----------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (
+            ["--param", "w=1e9"],
+            "--param w: parameter 'w': 1e+09 is outside the allowed range [0, 1]",
+        ),
+        (
+            ["--algorithm", "IMOPSO", "--param", "w_max=-5"],
+            "--param w_max: parameter 'w_max': -5 is outside the allowed range [0, 1]",
+        ),
+        (
+            ["--algorithm", "Imopso", "--param", "IMOPSO.levy_beta=3"],
+            "--param levy_beta: parameter 'levy_beta': 3 is outside the allowed range (0, 2]",
+        ),
+    ],
+)
+@pytest.mark.parametrize("command", ["plan", "run"])
+def test_out_of_range_params_exit_2_with_one_line(cli, scen, tmp_path, command, args, line):
+    out = tmp_path / "out"
+    res = cli(command, scen, *args, "--out", out)
+    assert res.returncode == 2
+    assert res.stderr.strip() == line
+    assert not out.exists()  # checked before anything is written
+
+
+def test_scenario_file_params_are_checked_against_the_same_ranges(cli, tmp_path, scen):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        scen.read_text() + "\n[algorithms.pso]\nw = 1e9\n\n[algorithms.imopso]\nw_max = -5.0\n"
+    )
+    res = cli("scenario", "validate", bad)
+    assert res.returncode == 2
+    assert res.stderr.strip().splitlines() == [
+        "algorithms.pso.w: 1e+09 is outside the allowed range [0, 1]",
+        "algorithms.imopso.w_max: -5 is outside the allowed range [0, 1]",
+    ]
+
+
+def test_algorithm_name_in_any_case_plans_with_that_algorithm(cli, scen, tmp_path):
+    out = tmp_path / "p"
+    res = cli("plan", scen, *QUICK[2:], "--algorithm", "PSO", "--out", out)
+    assert res.returncode in (0, 3), res.stderr
+    assert json.loads((out / "plan.json").read_text())["algorithm"] == "pso"
+
+
+# --- output folders ---------------------------------------------------------------------
+
+
+def test_each_command_has_its_own_default_folder():
+    from auvfleet.cli import _parser
+
+    parser = _parser()
+    defaults = {cmd: parser.parse_args([cmd]).out for cmd in DEFAULT_FOLDERS}
+    assert defaults == {
+        "env": "auvfleet-env",
+        "plan": "auvfleet-plan",
+        "run": "auvfleet-out",
+        "init-quality": "auvfleet-init-quality",
+    }
+    assert len(set(defaults.values())) == len(defaults)
+
+
+def test_a_new_run_replaces_the_files_of_the_last_one(cli, scen, tmp_path):
+    out = tmp_path / "shared"
+    assert cli("env", scen, "--no-figures", "--out", out).returncode == 0
+    env_doc = _manifest(out)
+    assert env_doc["files"] == ["environment.json", "environment.npz"]
+    mine = out / "notes.txt"  # not auvfleet's: left alone
+    mine.write_text("mine")
+    res = cli("plan", scen, *QUICK, "--seed", "4", "--out", out)
+    assert res.returncode in (0, 3), res.stderr
+    doc = _manifest(out)
+    assert doc["command"] == "plan" and doc["seed"] == 4 and doc["algorithm"] == "pso"
+    assert doc["status"] in ("ok", "not-success") and doc["exit_code"] == res.returncode
+    assert "environment.json" not in doc["files"] and "plan.json" in doc["files"]
+    present = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    assert present == sorted([*doc["files"], MANIFEST, "notes.txt"])
+    assert not (out / "environment.npz").exists()
+
+
+def test_export_adds_its_files_to_the_folders_manifest(cli, scen, tmp_path):
+    out = tmp_path / "p"
+    budget = ["--algorithm", "imopso", "--particles", "20", "--iterations", "10"]
+    res = cli("plan", scen, *budget, "--no-figures", "--out", out)
+    assert res.returncode == 0, res.stderr  # feasible: it has vehicle files
+    vehicles = sorted(p.relative_to(out).as_posix() for p in (out / "vehicles").iterdir())
+    assert vehicles == ["vehicles/a.bhv", "vehicles/b.bhv"]
+    # As if the folder had been written without them: export adds them to the manifest.
+    doc = _manifest(out)
+    doc["files"] = [f for f in doc["files"] if f not in vehicles]
+    (out / MANIFEST).write_text(json.dumps(doc))
+    assert cli("export", out).returncode == 0
+    assert set(vehicles) <= set(_manifest(out)["files"])
+    # The next run in the folder removes them with the rest, the vehicles/ folder too.
+    assert cli("env", scen, "--no-figures", "--out", out).returncode == 0
+    assert not (out / "vehicles").exists() and not (out / "plan.json").exists()
+
+
+def test_a_folder_of_another_command_without_manifest_is_refused(cli, scen, tmp_path):
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "result.json").write_text("{}")
+    (out / "trajectories.csv").write_text("auv,t\n")
+    res = cli("plan", scen, *QUICK, "--out", out)
+    assert res.returncode == 2
+    line = res.stderr.strip()
+    assert "\n" not in line and line.startswith("--out: ")
+    assert "result.json, trajectories.csv of another auvfleet command" in line
+    assert sorted(p.name for p in out.iterdir()) == ["result.json", "trajectories.csv"]
+
+
+def test_a_failed_run_leaves_no_folder_behind(cli, scen, tmp_path, monkeypatch):
+    import auvfleet.planning.plan as plan_module
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("planner crashed")
+
+    monkeypatch.setattr(plan_module, "plan_fleet", broken)
+    out = tmp_path / "new" / "deeper"
+    with pytest.raises(RuntimeError, match="planner crashed"):
+        cli("plan", scen, *QUICK, "--out", out)
+    assert not out.exists()
+    # In a folder that was there before, the partial files are listed as a failed run's,
+    # so that the next run removes them.
+    existing = tmp_path / "existing"
+    existing.mkdir()
+    with pytest.raises(RuntimeError):
+        cli("run", scen, *QUICK, "--out", existing)
+    doc = _manifest(existing)
+    assert doc["status"] == "failed" and "environment.json" in doc["files"]
+
+
+# --- Ctrl-C ------------------------------------------------------------------------------
+
+
+def _interrupt_run(args: list[str], out: Path) -> subprocess.CompletedProcess:
+    """Start ``auvfleet run ARGS --out OUT``, send SIGINT once OUT exists (the command is
+    past its checks and at work), return what it printed."""
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "auvfleet", "run", *args, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    deadline = time.monotonic() + 120
+    while not (out / "environment.json").exists() and time.monotonic() < deadline:
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+
+
+@pytest.mark.slow  # a new interpreter, and a plan long enough to interrupt (~5 s)
+def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp_path):
+    out = tmp_path / "interrupted"
+    budget = ["--algorithm", "pso", "--particles", "400", "--iterations", "2000"]
+    res = _interrupt_run([str(scen), *budget], out)
+    assert res.returncode == 130, res.stderr
+    assert "Traceback" not in res.stderr and "KeyboardInterrupt" not in res.stderr
+    assert res.stderr.strip() == "interrupted"
+    assert not out.exists()  # made by this run, removed with its partial files
