@@ -6,6 +6,8 @@ small scenario, two moving obstacles, "b" arriving early, one collision).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from matplotlib import _pylab_helpers
@@ -18,6 +20,7 @@ from matplotlib.patches import Circle
 
 from auvfleet.environment.build import build_environment
 from auvfleet.scenario.load import parse_scenario
+from auvfleet.viz._top_view_layout import count_labels, deviation_stretches
 from auvfleet.viz.mission_figures import (
     COLLISION_COLOUR,
     DEVIATION_COLOUR,
@@ -119,13 +122,17 @@ def test_top_view_draws_what_the_mission_holds(scene):
         np.testing.assert_allclose(dots.get_xydata(), result.segmentation_points[i][:, :2])
     assert info.n_segmentation_points == (3, 2)
 
-    # The red balls: one per deviation marker, red with a black edge.
+    # The deviations: "a"'s two neighbouring markers are one stretch, "b"'s one marker
+    # another; a red ball where each begins, red with a black edge, and the stretch in red.
     n_markers = sum(len(d) for d in result.deviation_markers)
-    assert info.n_deviation_markers == n_markers == _red_ball_count(ax) == 3
+    assert info.n_deviation_markers == n_markers == 3
+    assert info.n_deviation_stretches == _red_ball_count(ax) == 2
     for i, name in enumerate(result.names):
         balls = _by_gid(ax, "deviation")[name]
-        np.testing.assert_allclose(balls.get_offsets(), result.deviation_markers[i][:, :2])
+        np.testing.assert_allclose(balls.get_offsets(), result.deviation_markers[i][:1, :2])
         assert same_color(balls.get_edgecolors()[0], "k")
+    stretch = _by_gid(ax, "deviation-stretch")["a"]
+    np.testing.assert_allclose(stretch.get_xydata(), result.executed_paths[0][1:3, :2])
 
     # Every obstacle's true track, its start, and a disc of its radius where it ends.
     assert info.n_obstacle_tracks == 2
@@ -155,7 +162,8 @@ def test_top_view_draws_what_the_mission_holds(scene):
         )
     labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
     assert "global path" in labels and "collision (1)" in labels
-    assert "departs from the global path (3)" in labels
+    assert "off the global path (2 stretches)" in labels
+    assert "… where it begins (3 markers)" in labels
     assert any(lab.startswith("b executed (arrived 40 s)") for lab in labels)
     assert info.success is False and info.verdict.startswith("FAILED")
     assert "not arrived: a" in info.verdict and "1 collision" in info.verdict
@@ -264,3 +272,70 @@ def test_failed_save_leaves_no_file(which, scene, tmp_path, monkeypatch):
             draw(path)
     assert target.read_bytes() == b"old"  # the previous file is untouched
     assert [p.name for p in tmp_path.iterdir()] == ["mission.png"]
+
+
+# --- legibility of the top view (issue 14) ---------------------------------------------
+
+
+def _map_box_inches(fig, ax) -> tuple[float, float]:
+    ax.apply_aspect()
+    pos = ax.get_position()
+    w, h = fig.get_size_inches()
+    return pos.width * w, pos.height * h
+
+
+@pytest.mark.parametrize("width", [100.0, 300.0])
+def test_top_view_follows_the_domains_aspect(scene, small_scenario_text, width):
+    """The map fills its box at the domain's aspect: a 300 × 80 m domain gets a wide, low
+    figure, not a square one that is mostly white."""
+    _, _, result = scene
+    text = small_scenario_text.replace("x = [0.0, 100.0]", f"x = [0.0, {width}]")
+    loaded = parse_scenario(text)
+    env = build_environment(loaded.scenario)
+    fig, _ = mission_top_figure(env, loaded, result)
+    ax = fig.axes[0]
+    planned = ax.get_position().frozen()
+    box_w, box_h = _map_box_inches(fig, ax)
+    assert box_w / box_h == pytest.approx(width / 80.0, rel=0.02)
+    # The equal-aspect map was given a box of its own shape: nothing was shrunk away.
+    drawn = ax.get_position()
+    assert drawn.width == pytest.approx(planned.width, rel=0.02)
+    assert drawn.height == pytest.approx(planned.height, rel=0.02)
+    fig_w, fig_h = fig.get_size_inches()
+    if width == 300.0:
+        assert fig_h < 0.75 * fig_w  # a low figure for a wide strait
+        # the map, not white space: 0.16 in the square figure this used to be
+        assert (box_w * box_h) / (fig_w * fig_h) > 0.28
+
+
+def test_top_view_says_each_label_once(scene):
+    """Three hits of the seabed: three marks, one label with the count; every text of the
+    view is unique; every moving obstacle's end is named."""
+    env, loaded, result = scene
+    base = result.collisions[0]
+    hits = [replace(base, with_="seabed", kind="below_seabed", t=10.0 * k) for k in range(3)]
+    fig, info = mission_top_figure(env, loaded, replace(result, collisions=[base, *hits]))
+    ax = fig.axes[0]
+    assert info.n_collision_markers == 4
+    texts = [t.get_text() for t in ax.texts if _gid(t) == "collision-label"]
+    assert sorted(texts) == ["a × fish-1", "a × seabed (3)"]
+    ends = [t.get_text() for t in ax.texts if _gid(t) == "obstacle-label"]
+    assert ends == [f"{name} end" for name in result.obstacle_names]
+    every = [t.get_text() for t in ax.texts if t.get_text()]
+    for name in result.names:  # an AUV's name marks its start and its goal
+        assert every.count(name) == 2
+    others = [t for t in every if t not in result.names]
+    assert len(others) == len(set(others)), others
+
+
+def test_deviation_markers_merge_into_stretches():
+    """A long excursion marked every 10 m is one stretch; a second excursion further
+    along is another."""
+    s = np.linspace(0.0, 500.0, 501)  # a straight track, 1 m steps
+    track = np.column_stack([s, np.zeros_like(s), np.zeros_like(s)])
+    first = track[100:301:10]  # 21 markers over 200 m
+    second = track[[400, 410]]
+    stretches = deviation_stretches(track, np.vstack([first, second]), spacing=10.0)
+    assert stretches == [(100, 300), (400, 410)]
+    assert deviation_stretches(track, np.zeros((0, 3)), spacing=10.0) == []
+    assert count_labels(["x", "y", "x", "x"]) == [("x", 3, 0), ("y", 1, 1)]

@@ -32,7 +32,7 @@ from auvfleet.viz import (
     plot_plan_3d,
     plot_plan_top,
 )
-from auvfleet.viz.plan_figures import TIME_TICK, VIOLATION_COLOUR
+from auvfleet.viz.plan_figures import TIME_TICK, VIOLATION_COLOUR, _violation_label
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -194,10 +194,18 @@ def test_plan_top_marks_every_violation_and_threat_band(planned):
         np.testing.assert_allclose(mark.get_xydata()[0], v.position[:2])
     labels = [t for t in ax.texts if _gid(t) == "violation-label"]
     assert [t.get_text() for t in labels] == list(info.violation_labels)
-    assert len(labels) == len(result.violations)
+    # One label per distinct text, counting the markers it names: never the same text
+    # twice over (issue 14: "below seabedbelow seabed").
+    texts = [_violation_label(v) for v in result.violations]
+    expected = []
+    for text in dict.fromkeys(texts):
+        n = texts.count(text)
+        expected.append(text if n == 1 else f"{text} ({n})")
+    assert list(info.violation_labels) == expected
+    assert len(set(info.violation_labels)) == len(info.violation_labels)
     kinds = {"outside_domain": "domain", "below_seabed": "seabed", "inside_solid": "in "}
-    for text, v in zip(info.violation_labels, result.violations, strict=True):
-        assert kinds.get(v.kind, "") in text
+    for v in result.violations:
+        assert any(kinds.get(v.kind, "") in text for text in info.violation_labels)
 
     # Title: algorithm, seed, verdict in red, path length and total fitness.
     title = fig.get_suptitle()

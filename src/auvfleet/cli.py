@@ -284,9 +284,11 @@ def _out_dir(path: str, args=None) -> Path:
     folder = getattr(args, "outputs", None)
     if folder is not None:
         try:
-            return folder.open(path)
+            out = folder.open(path)
         except OutputFolderError as exc:
             raise UsageError(str(exc)) from None
+        _announce_compilation()  # the input is checked; the work (and numba) starts
+        return out
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -295,6 +297,13 @@ def _out_dir(path: str, args=None) -> Path:
     if not out.is_dir():
         raise UsageError(f"--out: {path!r} is not a directory")
     return out
+
+
+def _announce_compilation() -> None:
+    """One line on stderr when the numba kernels are not cached yet (:mod:`auvfleet.cli_jit`)."""
+    from auvfleet.cli_jit import announce_compilation
+
+    announce_compilation()
 
 
 # --- scenario -----------------------------------------------------------------------
@@ -633,6 +642,7 @@ def _fitness_line(m: dict) -> str:
     named = [(k, v) for k, v in parts.items() if v != 0.0]
     raw = {  # the term itself, where its weight makes its share differ
         "length": (m["path_length"], " m"),
+        "energy": (m["energy"], " a.u."),  # the index f3, not joules
         "smoothness": (m["smoothness"], " rad"),
         "threat": (m["threat_penalty"], ""),
     }
@@ -876,6 +886,10 @@ def _print_mission_summary(result, wall_s: float) -> None:
         f"{m['min_obstacle_distance']:.2f} m"
     )
     print(
+        f"energy         {m['energy']:.1f} a.u. (the index Σ (α|v|² + β|a|² + γ|v − c|)·Δt "
+        "of [planner.energy] over every track, not joules)"
+    )
+    print(
         f"deviation      max {m['max_deviation']:.1f} m, mean {m['mean_deviation']:.1f} m; "
         f"{m['replans']} re-plans, {m['recoveries']} recoveries"
     )
@@ -907,6 +921,7 @@ def _cmd_reproduce(args) -> int:
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
+    _announce_compilation()
     command = shlex.join(["auvfleet", *args.argv])  # for the report's header
     # A SIGTERM (a scheduler's kill, a closed terminal) stops the sweep as Ctrl-C does:
     # every finished task is already stored, and the next run resumes from them.

@@ -36,6 +36,7 @@ import numpy as np
 from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
 from auvfleet.io.plan_export import _plain, add_geo_positions, geo_cells
 from auvfleet.mission.result import MissionResult, MissionTrace
+from auvfleet.planning.objectives import ENERGY_DEFINITION, ENERGY_UNIT
 from auvfleet.scenario.geo import compass_heading_deg
 
 __all__ = [
@@ -92,7 +93,9 @@ def mission_document(plan_doc: dict[str, Any], result: MissionResult) -> dict[st
         and ``position_geo`` [lat, lon, depth] in a geo scenario), the metrics of
         :data:`METRIC_KEYS` (``energy_matrix`` as nested lists; a metric the simulator did
         not fill is null), ``energy_per_auv`` (name → energy; kept as given when the metric
-        is not one value per AUV) and ``events`` (the event log, ``{"t", "auv", "event",
+        is not one value per AUV), ``energy_unit`` (``"a.u."``: ``energy`` is the index
+        f3 of §5.2, not joules) and ``energy_definition`` (its formula in words), and
+        ``events`` (the event log, ``{"t", "auv", "event",
         "detail"}`` in time order).
     """
     metrics = result.metrics
@@ -107,6 +110,8 @@ def mission_document(plan_doc: dict[str, Any], result: MissionResult) -> dict[st
     for key in METRIC_KEYS:
         mission[key] = metrics.get(key)
     mission["energy_per_auv"] = _per_auv(metrics.get("energy_per_auv"), result.names)
+    mission["energy_unit"] = ENERGY_UNIT  # an index of [planner.energy], not joules
+    mission["energy_definition"] = ENERGY_DEFINITION
     mission["events"] = list(result.events)
     return _plain({"plan": plan_doc, "mission": mission})
 

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
+from auvfleet.planning.objectives import ENERGY_UNIT
 from auvfleet.scenario.geo import document_frame
 
 if TYPE_CHECKING:  # the planner is a heavy import for a file writer (vehicle_export uses us)
@@ -74,6 +75,7 @@ def plan_document(result: PlanResult, scenario=None) -> dict[str, Any]:
             "feasible": result.feasible,
             "violations": violations,
             "metrics": result.metrics,
+            "energy_unit": ENERGY_UNIT,  # metrics.energy is an index, not joules
             "per_auv": result.per_auv,
             "history": {
                 "best": opt.history["best"],

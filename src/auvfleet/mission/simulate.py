@@ -500,7 +500,13 @@ def _clearance_trace(env, positions, obstacle_positions, radii) -> np.ndarray:
     return c
 
 
-def _deviation_markers(points, deviation, threshold: float, spacing: float = 10.0):
+#: Spacing of the deviation markers along an excursion from the global path [m].
+DEVIATION_MARKER_SPACING = 10.0
+
+
+def _deviation_markers(
+    points, deviation, threshold: float, spacing: float = DEVIATION_MARKER_SPACING
+):
     """The paper's red balls: where the executed path is farther than ``threshold`` from
     the global path — the first point of every excursion, then one every ``spacing`` m."""
     off = deviation > threshold

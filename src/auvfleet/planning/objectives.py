@@ -27,6 +27,18 @@ from auvfleet.environment.environment import Environment
 #: measures them on its S samples, the validator on the spline itself.
 ENVELOPE_MARGIN = 0.05
 
+#: The unit of every ``energy`` auvfleet reports (plans and missions): the paper's energy
+#: objective f3 (§5.2) is an index, not a physical energy — α, β, γ of
+#: ``[planner.energy]`` weigh squared ground speed, squared acceleration and the speed
+#: through the water, so its unit is arbitrary ("a.u."), not joules.
+ENERGY_UNIT = "a.u."
+#: What ``energy`` is, in words, for result files and the console.
+ENERGY_DEFINITION = (
+    "energy index E = sum over the track of (alpha*|v|^2 + beta*|a|^2 + gamma*|v - c|)*dt "
+    "(v ground velocity [m/s], a acceleration [m/s^2], c current [m/s], dt [s]; alpha, "
+    "beta, gamma of [planner.energy]; Sun & Lv 2025 f3), in arbitrary units, not joules"
+)
+
 
 @dataclass(frozen=True)
 class FleetSettings:

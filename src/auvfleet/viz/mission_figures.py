@@ -44,8 +44,10 @@ from matplotlib.patches import Circle, Patch
 from auvfleet.environment.environment import Environment
 from auvfleet.io.mission_export import active_rows
 from auvfleet.mission.result import MissionResult
+from auvfleet.mission.simulate import DEVIATION_MARKER_SPACING
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
+from auvfleet.viz._top_view_layout import count_labels, deviation_stretches, top_layout
 from auvfleet.viz.environment_figures import (
     _AUV_COLOURS,
     _MARKER_OFFSETS,
@@ -85,7 +87,9 @@ __all__ = [
     "plot_mission_top",
 ]
 
-#: Figure sizes [in] (the resolution is the environment figures' ``DPI``).
+#: Figure sizes [in] (the resolution is the environment figures' ``DPI``); the top view's
+#: follows the domain's aspect (:func:`~auvfleet.viz._top_view_layout.top_layout`), this
+#: is its size for a square domain.
 FIGSIZE_MISSION_TOP = (10.5, 10.8)
 FIGSIZE_MISSION_3D = (12.5, 9.5)
 FIGSIZE_MISSION_TIMELINE = (10.5, 10.0)
@@ -94,8 +98,9 @@ FIGSIZE_MISSION_TIMELINE = (10.5, 10.0)
 DEVIATION_COLOUR = "#ff0000"
 #: Collisions found by the independent check.
 COLLISION_COLOUR = "#000000"
-#: The moving obstacles' true tracks.
-OBSTACLE_TRACK_COLOUR = "0.35"
+#: The moving obstacles' true tracks: a light shade of their waypoint cycles' magenta, with
+#: a dark outline so that it reads on deep and shallow water alike.
+OBSTACLE_TRACK_COLOUR = "#f7a8d3"
 #: Colours of the event ticks of the timeline, by event.
 EVENT_COLOURS = {"recovery": "#d62728", "replan": "#6a3d9a"}
 
@@ -137,7 +142,11 @@ class MissionFigureInfo:
     n_obstacle_tracks : int
         Moving obstacles' tracks drawn (top and 3-D views).
     n_deviation_markers : int
-        Red balls drawn, over all AUVs (one per deviation marker).
+        The mission's deviation markers, over all AUVs. The 3-D view draws a red ball at
+        each; the top view merges them into stretches.
+    n_deviation_stretches : int
+        Stretches of the tracks that depart from the global paths, drawn in red in the top
+        view with a red ball where each begins (0 for the other figures).
     n_collision_markers : int
         Collision markers drawn (one per collision).
     n_recovery_ticks : int
@@ -164,6 +173,7 @@ class MissionFigureInfo:
     n_segmentation_points: tuple[int, ...] = ()
     n_obstacle_tracks: int = 0
     n_deviation_markers: int = 0
+    n_deviation_stretches: int = 0
     n_collision_markers: int = 0
     n_recovery_ticks: int = 0
     n_replan_ticks: int = 0
@@ -296,14 +306,25 @@ def mission_top_figure(
     """
     scenario = _scenario_of(scenario)
     norm, cmap = _depth_scale(env)
-    fig = Figure(figsize=FIGSIZE_MISSION_TOP, dpi=DPI)
+    colours = _colours(result, auv_colours(scenario))
+    spacing = DEVIATION_MARKER_SPACING
+    stretches = [
+        deviation_stretches(
+            _xyz(result.executed_paths, i), _xyz(result.deviation_markers, i), spacing
+        )
+        for i in range(len(result.names))
+    ]
+    handles = _mission_legend_handles(env, scenario, result, colours, top_view=True)
+    # The figure follows the domain's aspect: a wide strait gets a wide, low figure.
+    (x0, x1), (y0, y1), _ = env.bounds
+    layout = top_layout(x1 - x0, y1 - y0, len(handles))
+    fig = Figure(figsize=layout.figsize, dpi=DPI)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.085, 0.16, 0.79, 0.735))
+    ax = fig.add_axes(layout.rect)
 
     mappable, labels, blockers = _draw_top_view(ax, env, scenario, norm, cmap)
     delta = float(scenario.safety.delta_min)
     _draw_threat_bands(ax, env, delta)
-    colours = _colours(result, auv_colours(scenario))
 
     n_seg = []
     for i, (name, col) in enumerate(zip(result.names, colours, strict=True)):
@@ -323,48 +344,70 @@ def mission_top_figure(
             dots.set(mec="k", mew=0.6, zorder=8.6, gid=f"segments:{name}")
             blockers.append(dots)
 
+    # The true tracks, in a light shade of the waypoint cycles' magenta: the model steers an
+    # obstacle along its cycle, and its random acceleration (§2.2.2) moves it off it.
     n_tracks = 0
+    track_labels = []
     for name, track in _obstacle_tracks(result):
         (line,) = ax.plot(track[:, 0], track[:, 1], color=OBSTACLE_TRACK_COLOUR, lw=1.3)
-        line.set(zorder=6.5, gid=f"obstacle-track:{name}")
-        (start,) = ax.plot(*track[0, :2], ls="", marker="o", ms=4.5, mfc="0.6", mec="k", mew=0.7)
+        line.set(zorder=6.5, gid=f"obstacle-track:{name}", path_effects=_THIN_HALO)
+        (start,) = ax.plot(
+            *track[0, :2], ls="", marker="o", ms=4.5, mfc=OBSTACLE_TRACK_COLOUR, mec="k", mew=0.7
+        )
         start.set(zorder=6.6, gid=f"obstacle-start:{name}")
         disc = Circle(track[-1, :2], _obstacle_radius(env, scenario, name))
-        disc.set(fc="0.55", ec="k", lw=0.9, alpha=0.75, zorder=6.7, gid=f"obstacle-end:{name}")
+        disc.set(fc=OBSTACLE_TRACK_COLOUR, ec="k", lw=0.9, alpha=0.6, zorder=6.7)
+        disc.set_gid(f"obstacle-end:{name}")
         ax.add_patch(disc)
         blockers += [start, disc]
+        track_labels.append(_Label(f"{name} end", tuple(track[-1, :2]), "marker", None, 7))
         n_tracks += 1
 
+    # Deviations: the stretches of a track that depart from its global path, drawn over
+    # it in red, and one red ball where each stretch begins.
     n_dev = 0
     for i, name in enumerate(result.names):
-        dev = _xyz(result.deviation_markers, i)
-        if len(dev):
-            balls = ax.scatter(dev[:, 0], dev[:, 1], s=30, c=DEVIATION_COLOUR)
-            balls.set(edgecolors="k", linewidths=0.7, zorder=10, gid=f"deviation:{name}")
-            n_dev += len(dev)
-            blockers.append(balls)
+        ex = _xyz(result.executed_paths, i)
+        n_dev += len(_xyz(result.deviation_markers, i))
+        if not stretches[i]:
+            continue
+        for a, b in stretches[i]:
+            (glow,) = ax.plot(ex[a : b + 1, 0], ex[a : b + 1, 1], color=DEVIATION_COLOUR, lw=8.0)
+            glow.set(alpha=0.7, solid_capstyle="round", zorder=7.9, gid=f"deviation-stretch:{name}")
+        first = ex[[a for a, _ in stretches[i]]]
+        balls = ax.scatter(first[:, 0], first[:, 1], s=30, c=DEVIATION_COLOUR)
+        balls.set(edgecolors="k", linewidths=0.7, zorder=10, gid=f"deviation:{name}")
+        blockers.append(balls)
 
+    # Collisions: a mark at each, one label per distinct text (with a count), so that
+    # five hits of the seabed read "a × seabed (5)" once rather than five times over.
     coll_labels = []
+    coll_texts = [f"{c.auv} × {c.with_}" for c in result.collisions]
     for c in result.collisions:
         x, y = float(c.position[0]), float(c.position[1])
         (mark,) = ax.plot(x, y, ls="", marker="X", ms=10, mfc=COLLISION_COLOUR, mec="white")
         mark.set(mew=1.0, zorder=11, gid="collision", clip_on=False)
         blockers.append(mark)
-        coll_labels.append(_Label(f"{c.auv} × {c.with_}", (x, y), "marker", None, 7.5))
+    for text, count, k in count_labels(coll_texts):
+        x, y = (float(v) for v in result.collisions[k].position[:2])
+        shown = text if count == 1 else f"{text} ({count})"
+        coll_labels.append(_Label(shown, (x, y), "marker", None, 7.5))
 
     _show_all(ax, env, result)
     _depth_colourbar(fig, mappable, _beside(ax, 0.015, 0.018))
-    handles = _mission_legend_handles(env, scenario, result, colours, top_view=True)
     _legend_below(fig, handles, ncol=4, fontsize=8.5)
     title, verdict = _titles(scenario.name, result)
     ax.set_title("top view (seabed coloured by depth)", fontsize=10)
-    _draw_titles(fig, title, verdict, result.success, y=0.975)  # green or red
+    _draw_titles(fig, title, verdict, result.success, y=layout.title_y, gap=layout.verdict_gap)
 
     placer = _LabelPlacer(fig)
     _place_labels_2d(placer, ax, labels, blockers)
     for lab in coll_labels:
         ann = placer.place(ax, lab, lab.anchor, _MARKER_OFFSETS)
         ann.set(fontweight="bold", gid="collision-label")
+    for lab in track_labels:
+        ann = placer.place(ax, lab, lab.anchor, _MARKER_OFFSETS)
+        ann.set(gid="obstacle-label")
 
     info = MissionFigureInfo(
         n_panels=1,
@@ -379,6 +422,7 @@ def mission_top_figure(
         n_segmentation_points=tuple(n_seg),
         n_obstacle_tracks=n_tracks,
         n_deviation_markers=n_dev,
+        n_deviation_stretches=sum(len(st) for st in stretches),
         n_collision_markers=len(result.collisions),
         delta_min=delta,
     )
@@ -734,16 +778,20 @@ def _mission_legend_handles(
                 lw=1.3,
                 marker="o",
                 ms=4.5,
-                mfc="0.6",
+                mfc=OBSTACLE_TRACK_COLOUR,
                 mec="k",
                 markevery=[0] if top_view else [-1],
-                label="moving obstacle track "
-                + ("(from its start)" if top_view else "(dot at its end)"),
+                label="moving obstacle true track" + ("" if top_view else " (dot at its end)"),
             )
         )
         if top_view:
             handles.append(
-                Patch(fc="0.55", ec="k", alpha=0.75, label="moving obstacle at the end (radius)")
+                Patch(
+                    fc=OBSTACLE_TRACK_COLOUR,
+                    ec="k",
+                    alpha=0.6,
+                    label="moving obstacle at the end (radius)",
+                )
             )
     if top_view:
         handles.append(
@@ -755,7 +803,40 @@ def _mission_legend_handles(
             )
         )
     n_dev = sum(len(_xyz(result.deviation_markers, i)) for i in range(len(result.names)))
-    if n_dev:
+    if n_dev and top_view:
+        n_stretch = sum(
+            len(
+                deviation_stretches(
+                    _xyz(result.executed_paths, i),
+                    _xyz(result.deviation_markers, i),
+                    DEVIATION_MARKER_SPACING,
+                )
+            )
+            for i in range(len(result.names))
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=DEVIATION_COLOUR,
+                lw=8.0,
+                alpha=0.7,
+                label=f"off the global path ({n_stretch} stretch{'es' * (n_stretch != 1)})",
+            )
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                ls="",
+                marker="o",
+                ms=6,
+                mfc=DEVIATION_COLOUR,
+                mec="k",
+                label=f"… where it begins ({n_dev} markers)",
+            )
+        )
+    elif n_dev:
         handles.append(
             Line2D(
                 [],

@@ -150,7 +150,9 @@ class PlanFigureInfo:
     n_violation_markers : int
         Red violation markers drawn (one per violation).
     violation_labels : tuple of str
-        The short label of every violation marker.
+        The violation labels: in the top view one per distinct text, with the count of
+        the markers it names when more than one; in the 3-D view the short label of every
+        violation marker.
     time_tick : float
         Interval of the time ticks along the paths [s] (0 when none are drawn).
     n_time_ticks : tuple of int
@@ -784,8 +786,12 @@ def _violation_label(v: Any) -> str:
 
 
 def _draw_violations_2d(ax: Axes, result: PlanResult) -> tuple[list[Line2D], list[_Label]]:
-    """A red ✕ at every violation's worst sample, and its label still to be placed."""
-    marks, labels = [], []
+    """A red ✕ at every violation's worst sample, and the labels still to be placed: one per
+    distinct text, at its first violation, with the count when it names several ("below
+    seabed (3)" once, not three labels printed over each other)."""
+    from auvfleet.viz._top_view_layout import count_labels
+
+    marks = []
     for v in result.violations:
         x, y = float(v.position[0]), float(v.position[1])
         (mark,) = ax.plot(
@@ -793,7 +799,12 @@ def _draw_violations_2d(ax: Axes, result: PlanResult) -> tuple[list[Line2D], lis
         )
         mark.set(zorder=11, gid="violation", clip_on=False)
         marks.append(mark)
-        labels.append(_Label(_violation_label(v), (x, y), "marker", None, 7.5))
+    labels = []
+    texts = [_violation_label(v) for v in result.violations]
+    for text, count, k in count_labels(texts):
+        x, y = (float(c) for c in result.violations[k].position[:2])
+        shown = text if count == 1 else f"{text} ({count})"
+        labels.append(_Label(shown, (x, y), "marker", None, 7.5))
     return marks, labels
 
 
@@ -1012,12 +1023,15 @@ def _titles(result: PlanResult) -> tuple[str, str]:
     return title, verdict
 
 
-def _draw_titles(fig: Figure, title: str, verdict: str, feasible: bool, y: float) -> None:
-    """The figure's title and, below it, the verdict in red (infeasible) or green."""
+def _draw_titles(
+    fig: Figure, title: str, verdict: str, feasible: bool, y: float, gap: float = 0.03
+) -> None:
+    """The figure's title and, ``gap`` (figure fraction) below it, the verdict in red
+    (infeasible) or green."""
     fig.suptitle(title, fontsize=11.5, y=y)
     fig.text(
         0.5,
-        y - 0.03,
+        y - gap,
         verdict,
         ha="center",
         va="top",

@@ -1,0 +1,77 @@
+"""What an open-source research package carries: LICENSE, CITATION.cff, py.typed."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+PAPER = (
+    "Multi-AUV Dynamic Cooperative Path Planning with Hybrid Particle Swarm and Dynamic "
+    "Window Algorithm in Three-Dimensional Terrain and Ocean Current Environment"
+)
+
+
+def test_license_is_the_bsd_3_clause_text_that_pyproject_names():
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert meta["license"] == {"text": "BSD-3-Clause"}
+    text = (ROOT / "LICENSE").read_text()
+    assert text.startswith("BSD 3-Clause License")
+    assert "Copyright (c) 2026, auvfleet developers" in text
+    assert "Neither the name of the copyright holder nor the names of its" in text
+
+
+def test_citation_cff_cites_the_software_and_the_paper():
+    yaml = pytest.importorskip("yaml")
+    doc = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    for key in ("cff-version", "message", "title", "authors"):  # required by CFF 1.2.0
+        assert doc[key], key
+    assert doc["cff-version"] == "1.2.0" and doc["type"] == "software"
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert doc["version"] == meta["version"] and doc["license"] == "BSD-3-Clause"
+    for paper in (doc["preferred-citation"], doc["references"][0]):
+        assert " ".join(paper["title"].split()) == PAPER
+        assert [a["family-names"] for a in paper["authors"]] == ["Sun", "Lv"]
+        assert (paper["journal"], paper["volume"], paper["start"], paper["year"]) == (
+            "Biomimetics",
+            10,
+            536,
+            2025,
+        )
+        assert paper["doi"] == "10.3390/biomimetics10080536"
+
+
+def test_changelog_has_an_unreleased_section_and_the_first_release():
+    text = (ROOT / "CHANGELOG.md").read_text()
+    assert "## [Unreleased]" in text and "## [0.1.0]" in text
+    assert text.index("## [Unreleased]") < text.index("## [0.1.0]")
+
+
+def test_py_typed_is_declared_as_package_data():
+    assert (ROOT / "src" / "auvfleet" / "py.typed").is_file()
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert "py.typed" in data["package-data"]["auvfleet"]
+
+
+@pytest.mark.slow  # builds a wheel (~10-20 s)
+def test_the_wheel_ships_py_typed(tmp_path):
+    """Build a wheel from a copy of the sources (no install) and look inside."""
+    src = tmp_path / "src-copy"
+    shutil.copytree(ROOT / "src", src / "src", ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, src / name)
+    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation"]
+    res = subprocess.run(
+        [*cmd, "-w", str(tmp_path / "dist"), str(src)], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    (wheel,) = (tmp_path / "dist").glob("auvfleet-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "auvfleet/py.typed" in names
+    assert "auvfleet/scenario/data/default.toml" in names
