@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from auvfleet.cli_jit import COMPILING, announce_compilation
 from auvfleet.cli_output import DEFAULT_FOLDERS, MANIFEST
 from auvfleet.planning.optimizers import available, optimizer_parameters, parameter_ranges
 from auvfleet.scenario.load import BUILTIN_SCENARIOS
@@ -243,5 +244,45 @@ def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp
     res = _interrupt_run([str(scen), *budget], out)
     assert res.returncode == 130, res.stderr
     assert "Traceback" not in res.stderr and "KeyboardInterrupt" not in res.stderr
-    assert res.stderr.strip() == "interrupted"
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln != COMPILING]
+    assert lines == ["interrupted"]
     assert not out.exists()  # made by this run, removed with its partial files
+
+
+# --- the numba compilation note -----------------------------------------------------------
+
+
+def test_the_first_compilation_is_announced_once(capsys, monkeypatch):
+    """numba signals a real compilation (not a cache load): one line, at the first."""
+    import numba
+
+    import auvfleet.cli_jit as cli_jit
+
+    monkeypatch.setattr(cli_jit, "_said", False)  # as in a new process
+    announce_compilation()
+    capsys.readouterr()
+
+    @numba.njit  # never cached: compiled at its first call
+    def add(a, b):
+        return a + b
+
+    @numba.njit
+    def mul(a, b):
+        return a * b
+
+    assert add(1, 2) == 3 and mul(2, 3) == 6
+    assert capsys.readouterr().err.count(COMPILING) == 1  # two kernels, one line
+    add(3, 4)  # compiled already: nothing more
+    assert COMPILING not in capsys.readouterr().err
+
+
+@pytest.mark.slow  # compiles the environment's kernels in a cold cache (~20 s)
+def test_a_cold_cache_says_it_is_compiling_and_a_warm_one_does_not(scen, tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(SRC), "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    cmd = [sys.executable, "-m", "auvfleet", "env", str(scen), "--no-figures", "--out"]
+    cold = subprocess.run([*cmd, str(tmp_path / "a")], capture_output=True, text=True, env=env)
+    assert cold.returncode == 0, cold.stderr
+    assert cold.stderr.splitlines().count(COMPILING) == 1
+    warm = subprocess.run([*cmd, str(tmp_path / "b")], capture_output=True, text=True, env=env)
+    assert warm.returncode == 0, warm.stderr
+    assert COMPILING not in warm.stderr

@@ -339,3 +339,28 @@ def test_deviation_markers_merge_into_stretches():
     assert stretches == [(100, 300), (400, 410)]
     assert deviation_stretches(track, np.zeros((0, 3)), spacing=10.0) == []
     assert count_labels(["x", "y", "x", "x"]) == [("x", 3, 0), ("y", 1, 1)]
+
+
+def test_start_and_goal_labels_keep_off_each_other_and_the_tracks(scene):
+    """The AUVs' labels go behind their starts and beyond their goals: none overlaps
+    another label, and none sits on an executed track."""
+    env, loaded, result = scene
+    fig, _ = mission_top_figure(env, loaded, result)
+    ax = fig.axes[0]
+    renderer = fig.canvas.get_renderer()
+    names = set(result.names)
+    auv = [t for t in ax.texts if t.get_text() in names]
+    assert len(auv) == 2 * len(names)
+    boxes = [t.get_window_extent(renderer) for t in ax.texts if t.get_text()]
+    tracks = [ax.transData.transform(p[:, :2]) for p in result.executed_paths]
+    for text in auv:
+        box = text.get_window_extent(renderer)
+        assert sum(box.overlaps(other) for other in boxes) == 1, text.get_text()  # itself
+        for xy in tracks:
+            inside = (
+                (xy[:, 0] > box.x0)
+                & (xy[:, 0] < box.x1)
+                & (xy[:, 1] > box.y0)
+                & (xy[:, 1] < box.y1)
+            )
+            assert not inside.any(), text.get_text()

@@ -300,7 +300,7 @@ def _out_dir(path: str, args=None) -> Path:
 
 
 def _announce_compilation() -> None:
-    """One line on stderr when the numba kernels are not cached yet (:mod:`auvfleet.cli_jit`)."""
+    """One line on stderr at the first numba compilation (:mod:`auvfleet.cli_jit`)."""
     from auvfleet.cli_jit import announce_compilation
 
     announce_compilation()

@@ -1,82 +1,46 @@
-"""Say so when the numba kernels are about to be compiled (the first run after an install
-or an upgrade), rather than leave a new user before a silent minute.
+"""Say so when numba compiles a kernel (the first run after an install or an upgrade),
+rather than leave a new user before a silent minute.
 
-The kernels are compiled with ``cache=True``: numba writes each compiled kernel to an
-index file (``.nbi``) and a data file beside its module (``__pycache__``, or
-``NUMBA_CACHE_DIR``), and later processes load them in milliseconds. An index that is
-missing, or stale (its module's source changed since), means a compilation. Reading the
-indexes costs well under a millisecond per kernel.
+The kernels are compiled with ``cache=True``: numba stores each compiled kernel beside its
+module (``__pycache__``, or ``NUMBA_CACHE_DIR``) and later processes load it in
+milliseconds. numba emits a ``numba:compile`` event only when it really compiles — a
+kernel it loads from the cache emits none — so a listener on that event prints the line
+exactly when, and only when, the wait begins.
 """
 
 from __future__ import annotations
 
-import importlib
 import sys
 from typing import TextIO
 
-__all__ = ["KERNEL_MODULES", "announce_compilation", "uncached_kernels"]
+__all__ = ["COMPILING", "announce_compilation"]
 
-#: Every module that defines numba kernels with ``cache=True`` (tests/test_first_contact.py
-#: checks that the list is complete).
-KERNEL_MODULES = (
-    "auvfleet.environment._grid",
-    "auvfleet.environment.obstacles",
-    "auvfleet.environment.currents",
-    "auvfleet.planning._fused",
-    "auvfleet.planning.prediction",
-    "auvfleet.mission._kernels",
+COMPILING = (
+    "compiling numba kernels: the first run after an install or upgrade takes up to a "
+    "minute longer; later runs load them from numba's cache"
 )
 
-_announced = False
+_installed = False
+_said = False  # shared by every listener, so the line is printed once per process
 
 
-def uncached_kernels() -> tuple[list[str], int]:
-    """The cached kernels that have no usable cache entry yet, and how many there are.
+def announce_compilation(stream: TextIO | None = None) -> None:
+    """From now on, print :data:`COMPILING` on ``stream`` (stderr) at the first kernel
+    compilation of this process; once per process, whatever the number of kernels."""
+    global _installed
+    if _installed:
+        return
+    _installed = True
+    from numba.core import event
 
-    Returns
-    -------
-    uncached : list of str
-        ``module.function`` of every kernel whose cache index is missing or stale.
-    total : int
-        Kernels with ``cache=True`` found in :data:`KERNEL_MODULES`.
-    """
-    uncached, total = [], 0
-    for name in KERNEL_MODULES:
-        module = importlib.import_module(name)
-        for attr, obj in vars(module).items():
-            cache = getattr(obj, "_cache", None)
-            cache_file = getattr(cache, "_cache_file", None)
-            if cache_file is None:  # not a dispatcher with an on-disk cache
-                continue
-            total += 1
-            try:
-                # numba's own check: {} when the index is missing or its source stamp is
-                # not the module's current one.
-                index = cache_file._load_index()
-            except Exception:  # a numba without this internal: count it as cached
-                index = {"unknown": None}
-            if not index:
-                uncached.append(f"{name}.{attr}")
-    return uncached, total
+    class _FirstCompile(event.Listener):
+        def on_start(self, ev) -> None:
+            global _said
+            if not _said:
+                _said = True
+                print(COMPILING, file=stream or sys.stderr, flush=True)
 
+        def on_end(self, ev) -> None:
+            pass
 
-def announce_compilation(stream: TextIO | None = None) -> bool:
-    """Print one line to ``stream`` (stderr) if kernels are about to be compiled.
-
-    Only once per process. Returns whether the line was printed.
-    """
-    global _announced
-    if _announced:
-        return False
-    _announced = True
-    uncached, total = uncached_kernels()
-    if not uncached:
-        return False
-    print(
-        f"compiling numba kernels ({len(uncached)} of {total} not cached yet): the first run "
-        "after an install or upgrade takes about a minute longer; later runs load them "
-        "from the cache",
-        file=stream or sys.stderr,
-        flush=True,
-    )
-    return True
+    event.register("numba:compile", _FirstCompile())

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["TopLayout", "count_labels", "deviation_stretches", "top_layout"]
+__all__ = ["TopLayout", "away_offsets", "count_labels", "deviation_stretches", "top_layout"]
 
 # Margins around the map [in]: the titles above; the y label left; the colour bar right;
 # the x label and the legend (per row) below.
@@ -131,3 +131,24 @@ def count_labels(texts: Sequence[str]) -> list[tuple[str, int, int]]:
         first.setdefault(text, i)
         counts[text] = counts.get(text, 0) + 1
     return [(text, counts[text], first[text]) for text in first]
+
+
+def away_offsets(direction: Sequence[float], distances: Sequence[float] = (8.0, 14.0)):
+    """Label offsets [points] around a marker, best first: along ``direction`` (x, y), then
+    turning away from it step by step to the opposite side, at each of ``distances``.
+
+    An AUV's start label goes *behind* the start (away from where its track leaves) and
+    its goal label *beyond* the goal, so that the labels never sit on the tracks, and the
+    starts of AUVs that leave side by side are labelled on their outer sides rather than
+    over each other.
+    """
+    u = np.asarray(direction, dtype=np.float64)[:2]
+    norm = float(np.hypot(*u))
+    angle0 = math.atan2(u[1], u[0]) if norm > 0 else -math.pi / 2
+    turns = (0.0, 40.0, -40.0, 80.0, -80.0, 120.0, -120.0, 180.0)
+    out = []
+    for d in distances:
+        for turn in turns:
+            a = angle0 + math.radians(turn)
+            out.append((round(d * math.cos(a), 2), round(d * math.sin(a), 2)))
+    return out

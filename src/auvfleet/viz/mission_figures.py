@@ -47,7 +47,12 @@ from auvfleet.mission.result import MissionResult
 from auvfleet.mission.simulate import DEVIATION_MARKER_SPACING
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
-from auvfleet.viz._top_view_layout import count_labels, deviation_stretches, top_layout
+from auvfleet.viz._top_view_layout import (
+    away_offsets,
+    count_labels,
+    deviation_stretches,
+    top_layout,
+)
 from auvfleet.viz.environment_figures import (
     _AUV_COLOURS,
     _MARKER_OFFSETS,
@@ -401,7 +406,7 @@ def mission_top_figure(
     _draw_titles(fig, title, verdict, result.success, y=layout.title_y, gap=layout.verdict_gap)
 
     placer = _LabelPlacer(fig)
-    _place_labels_2d(placer, ax, labels, blockers)
+    _place_auv_labels(placer, ax, scenario, result, labels, blockers)
     for lab in coll_labels:
         ann = placer.place(ax, lab, lab.anchor, _MARKER_OFFSETS)
         ann.set(fontweight="bold", gid="collision-label")
@@ -632,6 +637,45 @@ def mission_timeline_figure(
 
 
 # --- helpers ------------------------------------------------------------------------------
+
+
+def _place_auv_labels(
+    placer: _LabelPlacer,
+    ax: Axes,
+    scenario: Scenario,
+    result: MissionResult,
+    labels: list[_Label],
+    blockers: list[Artist],
+) -> None:
+    """Place the top view's labels: the AUVs' start and goal labels first, behind the start
+    and beyond the goal (:func:`~auvfleet.viz._top_view_layout.away_offsets`), then the
+    others as every top view does."""
+    ends: dict[tuple[str, tuple[float, ...]], np.ndarray] = {}
+    for auv in scenario.auvs:
+        names = list(result.names)
+        gp = (
+            _xyz(result.global_paths, names.index(auv.name))
+            if auv.name in names
+            else np.empty((0, 3))
+        )
+        start, goal = np.asarray(auv.start[:2]), np.asarray(auv.goal[:2])
+        ahead = gp[min(5, len(gp) - 1), :2] if len(gp) > 1 else goal
+        behind = gp[max(-6, -len(gp)), :2] if len(gp) > 1 else start
+        ends[(auv.name, tuple(auv.start[:2]))] = start - ahead
+        ends[(auv.name, tuple(auv.goal[:2]))] = goal - behind
+    auv_labels = [lab for lab in labels if (lab.text, tuple(lab.anchor)) in ends]
+    others = [lab for lab in labels if (lab.text, tuple(lab.anchor)) not in ends]
+    ax.apply_aspect()
+    own = {id(lab.patch) for lab in others if lab.patch is not None}
+    for artist in blockers:
+        if id(artist) not in own:
+            placer.block_artist(artist)
+    for lab in auv_labels:
+        placer.place(ax, lab, lab.anchor, away_offsets(ends[(lab.text, tuple(lab.anchor))]))
+    _place_labels_2d(placer, ax, others, [])
+
+
+# --- helpers (data) -------------------------------------------------------------------------
 
 
 def _colours(result: MissionResult, by_name: Mapping[str, str]) -> list[str]:
