@@ -122,7 +122,11 @@ def test_algorithm_name_in_any_case_plans_with_that_algorithm(cli, scen, tmp_pat
     out = tmp_path / "p"
     res = cli("plan", scen, *QUICK[2:], "--algorithm", "PSO", "--out", out)
     assert res.returncode in (0, 3), res.stderr
-    assert json.loads((out / "plan.json").read_text())["algorithm"] == "pso"
+    doc = json.loads((out / "plan.json").read_text())
+    assert doc["algorithm"] == "pso" and doc["energy_unit"] == "a.u."
+    (fitness,) = [ln for ln in res.stdout.splitlines() if ln.startswith("fitness")]
+    assert f"energy {doc['metrics']['fitness_terms']['energy']:.1f}" in fitness
+    assert "a.u." in fitness
 
 
 # --- output folders ---------------------------------------------------------------------
@@ -286,3 +290,26 @@ def test_a_cold_cache_says_it_is_compiling_and_a_warm_one_does_not(scen, tmp_pat
     warm = subprocess.run([*cmd, str(tmp_path / "b")], capture_output=True, text=True, env=env)
     assert warm.returncode == 0, warm.stderr
     assert COMPILING not in warm.stderr
+
+
+# --- the energy's unit ---------------------------------------------------------------------
+
+
+def test_energy_carries_its_unit_in_result_json_and_on_the_console(tmp_path, capsys):
+    from dataclasses import replace
+
+    from auvfleet.cli import _print_mission_summary
+    from auvfleet.io.mission_export import write_result_json
+    from auvfleet.planning.objectives import ENERGY_UNIT
+    from test_mission_export import _plan_doc, synthetic_result
+
+    result = synthetic_result()
+    doc = write_result_json(tmp_path / "result.json", _plan_doc(), result)
+    back = json.loads((tmp_path / "result.json").read_text())
+    assert back["mission"]["energy"] == 25.5 and back["mission"]["energy_unit"] == "a.u."
+    assert ENERGY_UNIT == "a.u." and doc["mission"]["energy_unit"] == ENERGY_UNIT
+    assert "not joules" in back["mission"]["energy_definition"]
+    metrics = {**result.metrics, "min_obstacle_distance": 2.0}
+    _print_mission_summary(replace(result, metrics=metrics), 1.0)
+    (line,) = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("energy")]
+    assert line.startswith("energy         25.5 a.u. (") and "not joules" in line
