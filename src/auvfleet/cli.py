@@ -12,7 +12,13 @@ import time
 from pathlib import Path
 
 from auvfleet import __version__
-from auvfleet.cli_help import DEFAULT_REPRODUCE_OUT, main_epilog, param_epilog, scenario_help
+from auvfleet.cli_help import (
+    DEFAULT_REPRODUCE_OUT,
+    algorithm_in,
+    main_epilog,
+    param_epilog,
+    scenario_help,
+)
 from auvfleet.cli_output import DEFAULT_FOLDERS, OutputFolder, OutputFolderError
 from auvfleet.scenario.load import (
     BUILTIN_SCENARIOS,
@@ -1023,7 +1029,7 @@ class _SweepProgress:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = _parser(_algorithm_in(argv)).parse_args(argv)
+    args = _parser(algorithm_in(argv)).parse_args(argv)
     args.argv = argv
     handlers = {
         "scenario": _cmd_scenario,
@@ -1068,16 +1074,6 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if getattr(args, "outputs", None) is not None:
             args.outputs.close(status, code)
-
-
-def _algorithm_in(argv: list[str]) -> str | None:
-    """The value of ``--algorithm`` on the command line, if any (for ``--help``)."""
-    for i, item in enumerate(argv):
-        if item == "--algorithm" and i + 1 < len(argv):
-            return argv[i + 1]
-        if item.startswith("--algorithm="):
-            return item.partition("=")[2]
-    return None
 
 
 if __name__ == "__main__":  # pragma: no cover

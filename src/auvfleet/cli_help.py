@@ -9,7 +9,13 @@ import textwrap
 
 from auvfleet.cli_output import DEFAULT_FOLDERS
 
-__all__ = ["DEFAULT_REPRODUCE_OUT", "main_epilog", "param_epilog", "scenario_help"]
+__all__ = [
+    "DEFAULT_REPRODUCE_OUT",
+    "algorithm_in",
+    "main_epilog",
+    "param_epilog",
+    "scenario_help",
+]
 
 DEFAULT_REPRODUCE_OUT = "auvfleet-reproduction"
 _WIDTH = 79
@@ -98,3 +104,14 @@ def _wrap_items(head: str, items: list[str]) -> str:
         line += piece + " "
     lines.append(line.rstrip())
     return "\n".join(lines)
+
+
+def algorithm_in(argv: list[str]) -> str | None:
+    """The value of ``--algorithm`` on the command line ``argv``, if any: ``run
+    --algorithm pso --help`` then lists pso's ``--param`` keys only."""
+    for i, item in enumerate(argv):
+        if item == "--algorithm" and i + 1 < len(argv):
+            return argv[i + 1]
+        if item.startswith("--algorithm="):
+            return item.partition("=")[2]
+    return None
