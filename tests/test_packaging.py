@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import sys
 import tomllib
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -59,19 +55,23 @@ def test_py_typed_is_declared_as_package_data():
     assert "py.typed" in data["package-data"]["auvfleet"]
 
 
-@pytest.mark.slow  # builds a wheel (~10-20 s)
-def test_the_wheel_ships_py_typed(tmp_path):
-    """Build a wheel from a copy of the sources (no install) and look inside."""
-    src = tmp_path / "src-copy"
-    shutil.copytree(ROOT / "src", src / "src", ignore=shutil.ignore_patterns("__pycache__"))
-    for name in ("pyproject.toml", "README.md", "LICENSE"):
-        shutil.copy(ROOT / name, src / name)
-    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation"]
-    res = subprocess.run(
-        [*cmd, "-w", str(tmp_path / "dist"), str(src)], capture_output=True, text=True
-    )
-    assert res.returncode == 0, res.stderr
-    (wheel,) = (tmp_path / "dist").glob("auvfleet-*.whl")
-    names = zipfile.ZipFile(wheel).namelist()
-    assert "auvfleet/py.typed" in names
-    assert "auvfleet/scenario/data/default.toml" in names
+def test_setuptools_ships_py_typed_and_the_scenarios(monkeypatch):
+    """What setuptools puts in a wheel, asked of setuptools itself (its build_py command
+    with this pyproject.toml; nothing is built or written)."""
+    import os
+    import warnings
+
+    from setuptools.config.pyprojecttoml import apply_configuration
+    from setuptools.dist import Distribution
+
+    monkeypatch.chdir(ROOT)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # [tool.setuptools] in pyproject.toml is "beta"
+        dist = apply_configuration(Distribution(), "pyproject.toml")
+        dist.script_name = "setup.py"
+        build_py = dist.get_command_obj("build_py")
+        build_py.ensure_finalized()
+        outputs = build_py.get_outputs(include_bytecode=False)
+    files = {Path(os.path.relpath(f, build_py.build_lib)).as_posix() for f in outputs}
+    assert "auvfleet/py.typed" in files
+    assert "auvfleet/scenario/data/default.toml" in files
