@@ -5,7 +5,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-import pytest
+import yaml  # the dev extra's pyyaml
 
 ROOT = Path(__file__).parents[1]
 PAPER = (
@@ -24,7 +24,6 @@ def test_license_is_the_bsd_3_clause_text_that_pyproject_names():
 
 
 def test_citation_cff_cites_the_software_and_the_paper():
-    yaml = pytest.importorskip("yaml")
     doc = yaml.safe_load((ROOT / "CITATION.cff").read_text())
     for key in ("cff-version", "message", "title", "authors"):  # required by CFF 1.2.0
         assert doc[key], key
