@@ -12,6 +12,14 @@ import time
 from pathlib import Path
 
 from auvfleet import __version__
+from auvfleet.cli_help import (
+    DEFAULT_REPRODUCE_OUT,
+    algorithm_in,
+    main_epilog,
+    param_epilog,
+    scenario_help,
+)
+from auvfleet.cli_output import DEFAULT_FOLDERS, OutputFolder, OutputFolderError
 from auvfleet.scenario.load import (
     BUILTIN_SCENARIOS,
     LoadedScenario,
@@ -24,8 +32,6 @@ EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_NOT_SUCCESS = 3
 
-DEFAULT_OUT = "auvfleet-out"
-DEFAULT_REPRODUCE_OUT = "auvfleet-reproduction"
 EXIT_INTERRUPTED = 130
 
 
@@ -33,10 +39,15 @@ class UsageError(Exception):
     """Bad input found by the CLI itself (a directory that cannot be made, ...)."""
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(algorithm: str | None = None) -> argparse.ArgumentParser:
+    """The command line; ``algorithm`` (from ``--algorithm`` on it) narrows the ``--param``
+    keys that ``plan --help`` and ``run --help`` list to that algorithm's."""
+    raw = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(
         prog="auvfleet",
         description="Plan and simulate cooperative missions for fleets of AUVs.",
+        epilog=main_epilog(),
+        formatter_class=raw,
     )
     parser.add_argument("--version", action="version", version=f"auvfleet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -79,15 +90,20 @@ def _parser() -> argparse.ArgumentParser:
     _add_scenario_argument(env)
     _add_common_run_options(env)
 
-    plan = sub.add_parser("plan", help="plan all AUVs' global paths with one optimizer")
+    plan = sub.add_parser(
+        "plan",
+        help="plan all AUVs' global paths with one optimizer",
+        epilog=param_epilog(algorithm),
+        formatter_class=raw,
+    )
     _add_scenario_argument(plan)
-    _add_plan_options(plan)
+    _add_plan_options(plan, "plan")
 
     init = sub.add_parser(
         "init-quality", help="compare the initialisations of IMOPSO (the paper's Figs 3-5)"
     )
     _add_scenario_argument(init)
-    init.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(init, "init-quality")
     init.add_argument(
         "--particles",
         type=_positive_int,
@@ -103,10 +119,13 @@ def _parser() -> argparse.ArgumentParser:
     init.add_argument("--no-figures", action="store_true", help="write the data files only")
 
     run = sub.add_parser(
-        "run", help="the main job: plan the fleet, fly the mission, write results and figures"
+        "run",
+        help="the main job: plan the fleet, fly the mission, write results and figures",
+        epilog=param_epilog(algorithm),
+        formatter_class=raw,
     )
     _add_scenario_argument(run)
-    _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
+    _add_plan_options(run, "run", seed_help="seed of the planner and the mission (default 0)")
 
     export = sub.add_parser(
         "export",
@@ -154,7 +173,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="run the tasks on this Dask distributed scheduler, e.g. tcp://host:8786",
     )
-    rep.add_argument("--out", default=DEFAULT_REPRODUCE_OUT, metavar="DIR", help="output directory")
+    rep.add_argument(
+        "--out",
+        default=DEFAULT_REPRODUCE_OUT,
+        metavar="DIR",
+        help="output directory (default: %(default)s)",
+    )
     rep.add_argument(
         "--particles",
         type=_positive_int,
@@ -171,17 +195,29 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_plan_options(p: argparse.ArgumentParser, seed_help: str = "") -> None:
+def _add_out(p: argparse.ArgumentParser, command: str) -> None:
+    p.add_argument(
+        "--out",
+        default=DEFAULT_FOLDERS[command],
+        metavar="DIR",
+        help="output directory (default: %(default)s; its auvfleet.json names what the "
+        "last run wrote, and the next run replaces those files)",
+    )
+
+
+def _add_plan_options(p: argparse.ArgumentParser, command: str, seed_help: str = "") -> None:
+    from auvfleet.planning.optimizers import available
+
     p.add_argument(
         "--algorithm",
         default=None,
         metavar="NAME",
-        help="a registered optimizer (default: the scenario's planner.algorithm)",
+        help=f"{', '.join(available())}, any case (default: the scenario's planner.algorithm)",
     )
     p.add_argument(
         "--seed", type=_seed, default=0, help=seed_help or "seed of the optimizer (default 0)"
     )
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(p, command)
     p.add_argument(
         "--particles",
         type=_positive_int,
@@ -199,7 +235,8 @@ def _add_plan_options(p: argparse.ArgumentParser, seed_help: str = "") -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="an optimizer parameter, e.g. --param w=0.6 (repeatable)",
+        help="an optimizer parameter, e.g. --param w=0.6 (repeatable; keys, defaults and "
+        "ranges below)",
     )
     p.add_argument("--no-figures", action="store_true", help="write the data files only")
 
@@ -210,12 +247,12 @@ def _add_scenario_argument(p: argparse.ArgumentParser) -> None:
         nargs="?",
         default="default",
         metavar="SCENARIO",
-        help="a scenario file or the name of a built-in scenario (default: %(default)s)",
+        help=scenario_help(),
     )
 
 
 def _add_common_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output directory")
+    _add_out(p, "env")
     p.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed")
     p.add_argument("--no-figures", action="store_true", help="write the data files only")
 
@@ -249,7 +286,9 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
         if not sep or not key:
             raise UsageError(f"--param: expected KEY=VALUE, got {item!r}")
         # `--param imopso.chebyshev=false` names the algorithm as the scenario file does.
-        key = key.strip().removeprefix(f"{algorithm}.")
+        prefix, dot, rest = key.strip().partition(".")
+        if dot and prefix.lower() == algorithm:
+            key = rest
         try:
             params[key.strip()] = parse_param(algorithm, key.strip(), value.strip())
         except ValueError as exc:
@@ -257,7 +296,18 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
     return params
 
 
-def _out_dir(path: str) -> Path:
+def _out_dir(path: str, args=None) -> Path:
+    """The output folder ``path``, made if needed; for a command with a manifest
+    (:mod:`auvfleet.cli_output`), through ``args.outputs``, which removes an earlier
+    run's files and refuses another command's."""
+    folder = getattr(args, "outputs", None)
+    if folder is not None:
+        try:
+            out = folder.open(path)
+        except OutputFolderError as exc:
+            raise UsageError(str(exc)) from None
+        _announce_compilation()  # the input is checked; the work (and numba) starts
+        return out
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -266,6 +316,13 @@ def _out_dir(path: str) -> Path:
     if not out.is_dir():
         raise UsageError(f"--out: {path!r} is not a directory")
     return out
+
+
+def _announce_compilation() -> None:
+    """One line on stderr at the first numba compilation (:mod:`auvfleet.cli_jit`)."""
+    from auvfleet.cli_jit import announce_compilation
+
+    announce_compilation()
 
 
 # --- scenario -----------------------------------------------------------------------
@@ -435,7 +492,7 @@ def _write_environment(args) -> tuple[dict, list[Path], float]:
     from auvfleet.environment.build import build_loaded
 
     loaded = load_scenario(args.scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     start = time.perf_counter()
     env = build_loaded(loaded, seed=args.seed)
     build_s = time.perf_counter() - start
@@ -477,14 +534,18 @@ def _planner_choice(args, scenario) -> tuple[str, dict]:
     """The algorithm and parameter overrides ``args`` ask for, checked before any output
     is written: an unknown algorithm, parameter or value is a usage error (exit 2) that
     leaves no folder behind."""
-    from auvfleet.planning.optimizers import available, get_optimizer
+    from auvfleet.planning.optimizers import available, canonical_name, get_optimizer
     from auvfleet.planning.plan import resolve_params
 
     algorithm = args.algorithm or scenario.planner.algorithm
-    if algorithm not in available():
+    try:
+        algorithm = canonical_name(algorithm)  # `--algorithm IMOPSO` is imopso
+    except ValueError:
         raise UsageError(
             f"--algorithm: unknown algorithm {algorithm!r} (available: {', '.join(available())})"
-        )
+        ) from None
+    if getattr(args, "outputs", None) is not None:
+        args.outputs.info["algorithm"] = algorithm  # the manifest names the one used
     params = _parse_params(algorithm, args.param)
     for key in ("particles", "iterations"):
         if getattr(args, key) is not None:
@@ -533,7 +594,7 @@ def _cmd_plan(args) -> int:
 
     loaded = load_scenario(args.scenario)
     choice = _planner_choice(args, loaded.scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     result, _, written, plan_doc = _plan(args, loaded, env, out, choice)
     written += _write_mission_files(out, plan_doc)
@@ -600,6 +661,7 @@ def _fitness_line(m: dict) -> str:
     named = [(k, v) for k, v in parts.items() if v != 0.0]
     raw = {  # the term itself, where its weight makes its share differ
         "length": (m["path_length"], " m"),
+        "energy": (m["energy"], " a.u."),  # the index f3, not joules
         "smoothness": (m["smoothness"], " rad"),
         "threat": (m["threat_penalty"], ""),
     }
@@ -654,7 +716,7 @@ def _cmd_init_quality(args) -> int:
 
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     problem = problem_from_scenario(scenario, env)
     n = args.particles or scenario.planner.particles
@@ -711,7 +773,7 @@ def _cmd_run(args) -> int:
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
     choice = _planner_choice(args, scenario)
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, args)
     env = build_loaded(loaded)
     _, written = _export_environment(env, scenario, out)
     plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out, choice)
@@ -796,9 +858,13 @@ def _mission_files(write, *args) -> list[Path]:
 
 def _cmd_export(args) -> int:
     """Write the vehicle and GIS files of an existing plan or result folder."""
+    from auvfleet.cli_output import add_to_manifest
     from auvfleet.io.mission_files import export_folder
 
-    for path in _mission_files(export_folder, args.folder, args.out):
+    written = _mission_files(export_folder, args.folder, args.out)
+    # Files written into a run's folder belong to it: the next run there removes them.
+    add_to_manifest(Path(args.out or args.folder), written)
+    for path in written:
         print(f"wrote          {path}")
     return EXIT_OK
 
@@ -870,6 +936,10 @@ def _print_mission_summary(result, wall_s: float) -> None:
         f"{m['min_obstacle_distance']:.2f} m"
     )
     print(
+        f"energy         {m['energy']:.1f} a.u. (the index Σ (α|v|² + β|a|² + γ|v − c|)·Δt "
+        "of [planner.energy] over every track, not joules)"
+    )
+    print(
         f"deviation      max {m['max_deviation']:.1f} m, mean {m['mean_deviation']:.1f} m; "
         f"{m['replans']} re-plans, {m['recoveries']} recoveries"
     )
@@ -897,10 +967,11 @@ def _cmd_reproduce(args) -> int:
     import signal
 
     from auvfleet.reproduce.engine import SchedulerError, SweepInterrupted
-    from auvfleet.reproduce.run import reproduce
+    from auvfleet.reproduce.run import ReproductionFailed, reproduce
 
     loaded = load_scenario(args.scenario)
     out = _out_dir(args.out)
+    _announce_compilation()
     command = shlex.join(["auvfleet", *args.argv])  # for the report's header
     # A SIGTERM (a scheduler's kill, a closed terminal) stops the sweep as Ctrl-C does:
     # every finished task is already stored, and the next run resumes from them.
@@ -923,6 +994,12 @@ def _cmd_reproduce(args) -> int:
     except SchedulerError as exc:
         bar.close()
         raise UsageError(str(exc)) from None
+    except ReproductionFailed as exc:
+        bar.close()
+        print(
+            f"reproduce: {exc}; the finished tasks are stored in {out / 'tasks'}", file=sys.stderr
+        )
+        return EXIT_NOT_SUCCESS
     except SweepInterrupted as exc:
         bar.close()
         print(
@@ -939,7 +1016,7 @@ def _cmd_reproduce(args) -> int:
         print(f"redone (corrupt task file): {line}", file=sys.stderr)
     print(
         f"reproduce {args.experiment} — {loaded.scenario.name}, {args.seeds} seeds: "
-        f"{sweep.computed} tasks computed, {sweep.reused} reused, {len(sweep.failed)} failed"
+        f"{sweep.computed} tasks computed, {sweep.reused} reused"
         + (f" ({sweep.derived} plans taken from the missions' results)" if sweep.derived else "")
         + "; "
         f"wall time {outcome.wall_s:.1f} s"
@@ -995,8 +1072,9 @@ class _SweepProgress:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``auvfleet`` console script; returns the exit status."""
-    args = _parser().parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser(algorithm_in(argv)).parse_args(argv)
+    args.argv = argv
     handlers = {
         "scenario": _cmd_scenario,
         "env": _cmd_env,
@@ -1007,8 +1085,21 @@ def main(argv: list[str] | None = None) -> int:
         "export": _cmd_export,
         "view": _cmd_view,
     }
+    if args.command in DEFAULT_FOLDERS:
+        args.outputs = OutputFolder(
+            args.command,
+            argv,
+            {
+                "scenario": args.scenario,
+                "seed": getattr(args, "seed", None),
+                "algorithm": getattr(args, "algorithm", None),
+            },
+        )
+    status, code = "failed", EXIT_BAD_INPUT
     try:
-        return handlers[args.command](args)
+        code = handlers[args.command](args)
+        status = {EXIT_OK: "ok", EXIT_NOT_SUCCESS: "not-success"}.get(code, "failed")
+        return code
     except ScenarioError as exc:
         for line in exc.problems:
             print(line, file=sys.stderr)
@@ -1016,8 +1107,18 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # Ctrl-C: one line, no traceback; files are written atomically, so none is half
+        # written, and a folder this run made is removed (auvfleet.cli_output).
+        status, code = "interrupted", EXIT_INTERRUPTED
+        print("\ninterrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
+        status = "ok"
         return EXIT_OK
+    finally:
+        if getattr(args, "outputs", None) is not None:
+            args.outputs.close(status, code)
 
 
 if __name__ == "__main__":  # pragma: no cover
