@@ -239,7 +239,34 @@ def plan_fleet(
     rng = np.random.default_rng(seed)
     result = optimizer.minimize(problem, rng, callback=callback)
 
-    X = result.x[None, :]
+    return judge_plan(
+        scenario,
+        env,
+        problem,
+        result.x,
+        algorithm=algorithm,
+        seed=seed,
+        params=resolved,
+        optimization=result,
+    )
+
+
+def judge_plan(
+    scenario: Scenario,
+    env: Environment,
+    problem: FleetPathProblem,
+    x: np.ndarray,
+    *,
+    algorithm: str,
+    seed: int,
+    params: dict[str, Any],
+    optimization: OptimizeResult,
+) -> PlanResult:
+    """Score the plan ``x`` (n_var,) of ``problem`` per term and per AUV and have the
+    independent validator judge it: the :class:`PlanResult` of :func:`plan_fleet`, for a
+    decision vector from any planner (a point of a Pareto front, a ``plan.json`` read
+    back)."""
+    X = np.asarray(x, dtype=np.float64)[None, :]
     paths = problem.paths(X)
     terms, t_node = problem.terms(X)
     metrics, per_auv = fleet_breakdown(problem, paths, terms, t_node)
@@ -283,12 +310,12 @@ def plan_fleet(
         scenario=scenario.name,
         algorithm=algorithm,
         seed=seed,
-        params=resolved,
+        params=params,
         feasible=bool(report.feasible),
         validation=report,
         metrics=metrics,
         per_auv=per_auv,
-        optimization=result,
+        optimization=optimization,
         paths=planned,
-        x=result.x,
+        x=X[0].copy(),
     )

@@ -10,6 +10,10 @@ Registered baselines: ``pso`` (Kennedy & Eberhart 1995; Shi & Eberhart 1998), ``
 (real-coded, SBX + polynomial mutation), ``gwo`` (Mirjalili et al. 2014), ``woa``
 (Mirjalili & Lewis 2016) and ``boa`` (Arora & Singh 2019). Importing this package
 registers them.
+
+Multi-objective planners (issue 16), in their own registry (:mod:`.mo_base`,
+``get_mo_optimizer``): ``mo-imopso`` (:mod:`.mo_imopso`), and pymoo's ``nsga2`` and
+``mopso-cd`` (:mod:`.pymoo_peers`).
 """
 
 from .base import (
@@ -26,7 +30,10 @@ from .boa import BOA
 from .ga import GA
 from .gwo import GWO
 from .imopso import IMOPSO
+from .mo_base import FrontResult, get_mo_optimizer, mo_available, mo_parameters
+from .mo_imopso import MOIMOPSO
 from .pso import PSO, pso_velocity
+from .pymoo_peers import MOPSOCD, NSGA2Planner
 from .woa import WOA
 
 __all__ = [
@@ -34,13 +41,20 @@ __all__ = [
     "GA",
     "GWO",
     "IMOPSO",
+    "MOIMOPSO",
+    "MOPSOCD",
     "PSO",
     "WOA",
+    "FrontResult",
+    "NSGA2Planner",
     "OptimizeResult",
     "Optimizer",
     "Problem",
     "available",
+    "get_mo_optimizer",
     "get_optimizer",
+    "mo_available",
+    "mo_parameters",
     "optimizer_parameters",
     "parse_param",
     "pso_velocity",
