@@ -107,6 +107,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     _add_scenario_argument(run)
     _add_plan_options(run, seed_help="seed of the planner and the mission (default 0)")
+    from auvfleet.cli_pareto import add_pareto_parser, add_plan_file_option
+
+    add_plan_file_option(run)
+    add_pareto_parser(sub, _add_scenario_argument, _seed, _positive_int, DEFAULT_OUT)
 
     export = sub.add_parser(
         "export",
@@ -486,7 +490,6 @@ def _planner_choice(args, scenario) -> tuple[str, dict]:
 def _plan(args, loaded: LoadedScenario, env, out: Path, choice: tuple[str, dict]):
     """Plan the scenario's fleet with ``choice`` (:func:`_planner_choice` of ``args``) and
     write the plan's files."""
-    from auvfleet.io.plan_export import write_paths_csv, write_plan_json
     from auvfleet.planning.plan import plan_fleet
 
     scenario = loaded.scenario
@@ -502,6 +505,15 @@ def _plan(args, loaded: LoadedScenario, env, out: Path, choice: tuple[str, dict]
         )
     except ValueError as exc:  # a parameter the optimizer rejects
         raise UsageError(str(exc)) from None
+    return _write_plan(args, loaded, env, out, result)
+
+
+def _write_plan(args, loaded: LoadedScenario, env, out: Path, result):
+    """Write a plan's files (plan.json, paths.csv, figures)."""
+    from auvfleet.io.plan_export import write_paths_csv, write_plan_json
+
+    scenario = loaded.scenario
+    algorithm = result.algorithm
     written = [out / "plan.json", out / "paths.csv"]
     plan_doc = write_plan_json(written[0], result, scenario)
     write_paths_csv(written[1], result, loaded.frame)
@@ -700,8 +712,16 @@ def _cmd_run(args) -> int:
     choice = _planner_choice(args, scenario)
     out = _out_dir(args.out)
     env = build_loaded(loaded)
+    if args.plan:  # fly a given plan: checked against the scenario before any output
+        from auvfleet.cli_pareto import plan_from_file
+
+        given = plan_from_file(args, loaded, env, UsageError)
     _, written = _export_environment(env, scenario, out)
-    plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out, choice)
+    if args.plan:
+        plan, algorithm, plan_files, plan_doc = _write_plan(args, loaded, env, out, given)
+        algorithm = choice[0]  # re-planning during the mission uses the scalar planner
+    else:
+        plan, algorithm, plan_files, plan_doc = _plan(args, loaded, env, out, choice)
     written += plan_files
     _print_plan_summary(plan, [])
     if not plan.feasible:
@@ -756,6 +776,12 @@ def _cmd_run(args) -> int:
             print(line, file=sys.stderr)
         return EXIT_NOT_SUCCESS
     return EXIT_OK
+
+
+def _cmd_pareto(args) -> int:
+    from auvfleet.cli_pareto import cmd_pareto
+
+    return cmd_pareto(args, UsageError, _out_dir)
 
 
 def _write_mission_files(out: Path, plan_doc: dict, tracks=None, mission=None) -> list[Path]:
@@ -961,6 +987,7 @@ def main(argv: list[str] | None = None) -> int:
         "run": _cmd_run,
         "reproduce": _cmd_reproduce,
         "export": _cmd_export,
+        "pareto": _cmd_pareto,
     }
     try:
         return handlers[args.command](args)

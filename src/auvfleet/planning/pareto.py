@@ -44,7 +44,11 @@ def dominance_matrix(F: np.ndarray, cv: np.ndarray | None = None) -> np.ndarray:
     """D (n, n), D[i, j] true when plan i constraint-dominates plan j.
 
     i dominates j when: both feasible (cv = 0) and i is no worse on every objective and
-    better on one; or i feasible and j not; or both infeasible and cv_i < cv_j (Deb 2000).
+    better on one; or i feasible and j not; or both infeasible and cv_i < cv_j (Deb 2000);
+    or both infeasible with the same cv and i Pareto-dominates j. **Decision:** the last
+    rule is not Deb's, who leaves such plans mutually non-dominated; measured on the
+    salish-sea scene, every plan keeps one violation the decision vector cannot remove
+    (cv = 3.07 in each), and without the rule no plan dominated any other.
     """
     F = np.asarray(F, dtype=np.float64)
     n = F.shape[0]
@@ -55,7 +59,9 @@ def dominance_matrix(F: np.ndarray, cv: np.ndarray | None = None) -> np.ndarray:
     ok = cv <= 0.0
     both = ok[:, None] & ok[None, :]
     neither = ~ok[:, None] & ~ok[None, :]
-    return (both & pareto) | (ok[:, None] & ~ok[None, :]) | (neither & (cv[:, None] < cv[None, :]))
+    less = cv[:, None] < cv[None, :]
+    tie = cv[:, None] == cv[None, :]
+    return ((both | (neither & tie)) & pareto) | (ok[:, None] & ~ok[None, :]) | (neither & less)
 
 
 def dominates(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray) -> np.ndarray:
@@ -64,7 +70,8 @@ def dominates(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray) 
     le = (Fa <= Fb).all(axis=1)
     lt = (Fa < Fb).any(axis=1)
     ok_a, ok_b = cva <= 0.0, cvb <= 0.0
-    return (ok_a & ok_b & le & lt) | (ok_a & ~ok_b) | (~ok_a & ~ok_b & (cva < cvb))
+    same = (ok_a & ok_b) | (~ok_a & ~ok_b & (cva == cvb))
+    return (same & le & lt) | (ok_a & ~ok_b) | (~ok_a & ~ok_b & (cva < cvb))
 
 
 def non_dominated(F: np.ndarray, cv: np.ndarray | None = None) -> np.ndarray:

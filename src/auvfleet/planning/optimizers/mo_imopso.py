@@ -18,12 +18,17 @@ Naval 2005):
 - **greedy acceptance** (the multi-objective reading of IMOPSO's "strictly better"): a
   particle that took a trial keeps it unless its previous position constraint-dominates
   it; every trial is offered to the archive either way;
-- **the weighted sum as a guide**: a sub-swarm, the first ``weighted_share`` of the
-  particles, is the paper's IMOPSO inside the multi-objective one — its guide is the plan
-  of least J evaluated so far (IMOPSO's gbest), its personal bests and greedy acceptance
-  judged by J — so
-  the region of the front J prefers (short routes that keep out of the threat bands) is
-  searched as hard as the scalar planner searches it; the archive spreads from there;
+- **the weighted sum as a guide**: a sub-swarm, the last ``weighted_share`` of the
+  particles (those the channel seeding routes round the obstacles, §3.1.3), is the paper's
+  IMOPSO inside the multi-objective one: its guide is the plan of least J among its
+  personal bests and the archive (IMOPSO's gbest), its personal bests and greedy
+  acceptance are judged by J with the dynamic penalty μ(t) re-scored every iteration.
+  **Decision**, measured on the default scene (seed 0, 100 × 100): with archive leaders
+  only, every plan kept the threat bands' cost at ≈ 1.9·10⁴ (the least J found 1.9·10⁴,
+  scalar IMOPSO's 795) — constraint-domination with a fixed violation measure never lets
+  the swarm cross the infeasible ground between its start and the safe routes, which the
+  dynamic penalty does; with half the swarm so guided the least J is 792 and the front
+  reaches risk 0. The archive-led half spreads the front from there;
 - **local search** goes to the ``local_search_count`` particles dominated by the most
   others in the swarm (IMOPSO: the worst fitness).
 

@@ -78,10 +78,12 @@ class PymooPlanner(MultiObjectiveOptimizer):
         def record(X, ev):
             self._record(X, ev.J, 0)
 
-        seed = int(rng.integers(0, 2**31 - 1))
+        # The start first, so that a channel-seeded start is the one every planner given
+        # the same generator draws (MO-IMOPSO's own first swarm).
         sampling = None
         if self.seeding == "channels":
             sampling = _given_sampling(self.initial_population(problem, rng))
+        seed = int(rng.integers(0, 2**31 - 1))
         algorithm = self._algorithm(sampling)
         res = minimize(
             _pymoo_problem(problem, record),
