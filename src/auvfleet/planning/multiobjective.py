@@ -16,8 +16,8 @@ X (P, n_var):
   is one point of view on the same set of plans (the pick ``weighted``).
 
 **Decision: risk.** ``risk`` is one safety cost, the threat and separation terms weighted as
-J weights them, with J's soft constraints (communication g1, timeliness g2) at μ0:
-risk = w_T·ΣT + w_sep·f2 + μ0·(g1 + g2). It is 0 for a plan that keeps out of every threat
+J weights them, with J's soft constraints (communication g1, timeliness g2) at their final
+penalty μ(1) = 10·μ0: risk = w_T·ΣT + w_sep·f2 + μ(1)·(g1 + g2). It is 0 for a plan that keeps out of every threat
 band, and it measures *how far* into them a plan goes, which the least clearance (a single
 sample of a single AUV) does not; it keeps the objectives a decomposition of J:
 J = w_L·L + w_E·E + w_S·S + risk + μ_V(1)·V.
@@ -45,14 +45,15 @@ __all__ = [
 
 def _risk(t: FleetTerms, s: FleetSettings) -> np.ndarray:
     soft = t.communication + t.timeliness.sum(axis=1)
-    return s.w_threat * t.threat.sum(axis=1) + s.w_separation * t.separation + s.mu_soft * soft
+    mu = s.penalty_factor(1.0) * s.mu_soft
+    return s.w_threat * t.threat.sum(axis=1) + s.w_separation * t.separation + mu * soft
 
 
 #: Objective name → (what it is, its function of the terms (P,)), every one minimised.
 OBJECTIVES: dict[str, tuple[str, Callable[[FleetTerms, FleetSettings], np.ndarray]]] = {
     "length": ("fleet path length ΣL [m]", lambda t, s: t.length.sum(axis=1)),
     "energy": ("fleet energy ΣE", lambda t, s: t.energy.sum(axis=1)),
-    "risk": ("safety cost w_T·ΣT + w_sep·f2 + μ0·(g1 + g2)", _risk),
+    "risk": ("safety cost w_T·ΣT + w_sep·f2 + μ(1)·(g1 + g2)", _risk),
     "smoothness": ("total turning ΣS [rad]", lambda t, s: t.smoothness.sum(axis=1)),
     "threat": ("threat penalty ΣT", lambda t, s: t.threat.sum(axis=1)),
     "separation": ("separation term f2", lambda t, s: t.separation),
