@@ -47,8 +47,8 @@ def dominance_matrix(F: np.ndarray, cv: np.ndarray | None = None) -> np.ndarray:
     better on one; or i feasible and j not; or both infeasible and cv_i < cv_j (Deb 2000);
     or both infeasible with the same cv and i Pareto-dominates j. **Decision:** the last
     rule is not Deb's, who leaves such plans mutually non-dominated; measured on the
-    salish-sea scene, every plan keeps one violation the decision vector cannot remove
-    (cv = 3.07 in each), and without the rule no plan dominated any other.
+    salish-sea scene every plan of a run kept the same violating sample (cv = 3.07 in
+    each), and without the rule no plan dominated any other (docs/decisions.md).
     """
     F = np.asarray(F, dtype=np.float64)
     n = F.shape[0]
