@@ -12,7 +12,8 @@ IMOPSO plan of the same seed (``auvfleet plan``) is placed against MO-IMOPSO's f
 
 Hypervolume: of the front points the validator passes, objectives scaled by the ideal of
 the union of every front of the scene (and the feasible weighted-sum plans) and the
-reference point nadir + 10 % of the range of that union (so every run of a scene is measured against one point; 1 = the whole box).
+reference point nadir + 10 % of the range of that union (so every run of a scene is
+measured against one point; 1 = the whole box).
 Tables: median [IQR] of hypervolume and feasible front size; paired Wilcoxon signed-rank
 tests (``scipy.stats.wilcoxon``) of MO-IMOPSO against each peer over the seeds; where the
 weighted-sum plan falls. With ``--timing-runs R``, the wall time of ``auvfleet pareto``
@@ -130,6 +131,16 @@ def tables(raw: list) -> str:
         lines.append(
             f"reference point (length, energy, risk) = ({', '.join(f'{v:.4g}' for v in ref)}), "
             f"ideal = ({', '.join(f'{v:.4g}' for v in ideal)})\n"
+        )
+        planner_ok = sum(int(np.sum(np.asarray(r["cv"]) <= 0)) for r in fronts)
+        rejected = sum(
+            int(np.sum((np.asarray(r["cv"]) <= 0) & ~np.asarray(r["feasible"], dtype=bool)))
+            for r in fronts
+        )
+        passed = sum(int(np.sum(r["feasible"])) for r in fronts)
+        lines.append(
+            f"front points the validator passes: {passed}; of the {planner_ok} the planner "
+            f"counts feasible (V = 0), the validator rejects {rejected}\n"
         )
         hv: dict[str, dict[int, float]] = {}
         lines.append(

@@ -183,7 +183,7 @@ def _print_summary(result, pick, written) -> None:
         values = ", ".join(f"{o} {front.F[k, j]:.4g}" for j, o in enumerate(result.objectives))
         mark = "  <- plan.json" if rule == pick else ""
         print(f"{rule:14s} point {k}: {values} (J {front.J[k]:.2f}){mark}")
-    shown = [p for p in written if "plans" not in Path(p).parts]
+    shown = [p for p in written if Path(p).parent.parent.name != "plans"]
     for path in shown:
         print(f"wrote          {path}")
     if n:
