@@ -17,10 +17,10 @@ X (P, n_var):
 
 **Decision: risk.** ``risk`` is one safety cost, the threat and separation terms weighted as
 J weights them, with J's soft constraints (communication g1, timeliness g2) at their final
-penalty μ(1) = 10·μ0: risk = w_T·ΣT + w_sep·f2 + μ(1)·(g1 + g2). It is 0 for a plan that keeps out of every threat
-band, and it measures *how far* into them a plan goes, which the least clearance (a single
-sample of a single AUV) does not; it keeps the objectives a decomposition of J:
-J = w_L·L + w_E·E + w_S·S + risk + μ_V(1)·V.
+penalty μ(1) = 10·μ0: risk = w_T·ΣT + w_sep·f2 + μ(1)·(g1 + g2). It is 0 for a plan
+that keeps out of every threat band, and it measures *how far* into them a plan goes,
+which the least clearance (a single sample of a single AUV) does not; it keeps the
+objectives a decomposition of J: J = w_L·L + w_E·E + w_S·S + risk + μ_V(1)·V.
 """
 
 from __future__ import annotations
