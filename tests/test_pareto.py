@@ -172,9 +172,27 @@ def test_mo_imopso_archive_stays_non_dominated_and_bounded(small_problem):
     r = planner.solve(mo, np.random.default_rng(0))
     assert 1 <= r.X.shape[0] <= 6
     assert not dominance_matrix(r.F, r.cv).any()
-    # The archive keeps the best weighted sum the swarm evaluated (its history's last best)
-    # or a plan that dominates it on the objectives.
-    assert r.J.min() <= r.history["best"][-1] + 1e-9 or r.cv.min() == 0.0
+    assert r.history["front_size"].max() <= 6
+
+
+def test_untruncated_archive_is_the_non_dominated_set_of_everything_evaluated(small_problem):
+    mo = MultiObjectiveFleetProblem(small_problem)
+    seen = []
+    evaluate = mo.evaluate
+
+    def recording(X):
+        ev = evaluate(X)
+        seen.append((ev.F, ev.cv))
+        return ev
+
+    mo.evaluate = recording
+    r = get_mo_optimizer("mo-imopso", particles=10, iterations=8, archive_size=1000).solve(
+        mo, np.random.default_rng(5)
+    )
+    F = np.concatenate([f for f, _ in seen])
+    cv = np.concatenate([c for _, c in seen])
+    best = non_dominated(F, cv)
+    assert sorted(map(tuple, F[best])) == sorted(map(tuple, r.F))
 
 
 # --- the command line ---------------------------------------------------------------------
