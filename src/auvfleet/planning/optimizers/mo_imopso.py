@@ -178,7 +178,7 @@ class MOIMOPSO(MultiObjectiveOptimizer):
 
     def _leaders(self, rng: np.random.Generator) -> np.ndarray:
         """(P, n_var) social guides: binary tournaments on the archive's crowding, and for
-        the weighted sub-swarm the least-J plan evaluated so far."""
+        the weighted sub-swarm its guide (:meth:`_guide`)."""
         AX, AF = self._archive[0], self._archive[1]
         cd = crowding_distance(AF)
         a, b = rng.integers(0, AX.shape[0], (2, self.particles))
