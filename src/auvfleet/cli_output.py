@@ -58,6 +58,7 @@ DEFAULT_FOLDERS = {
     "plan": "auvfleet-plan",
     "run": "auvfleet-out",
     "init-quality": "auvfleet-init-quality",
+    "pareto": "auvfleet-pareto",
 }
 
 _ENV = ("environment.json", "environment.npz")
@@ -73,7 +74,7 @@ _PLAN = (
 #: The top-level names each command may write (``vehicles`` is a folder).
 COMMAND_FILES: dict[str, frozenset[str]] = {
     "env": frozenset((*_ENV, "environment.png", "currents.png")),
-    "plan": frozenset(_PLAN),
+    "plan": frozenset((*_PLAN, "plan.html")),
     "run": frozenset(
         (
             *_ENV,
@@ -85,9 +86,11 @@ COMMAND_FILES: dict[str, frozenset[str]] = {
             "mission_3d.png",
             "mission_timeline.png",
             "mission.geojson",
+            "mission.html",
         )
     ),
     "init-quality": frozenset(("init_quality.json", "init_quality.csv", "init_scatter.png")),
+    "pareto": frozenset(("pareto.json", "pareto.csv", "pareto.png", "plans", *_PLAN)),
 }
 
 
