@@ -142,6 +142,7 @@ def test_each_command_has_its_own_default_folder():
         "plan": "auvfleet-plan",
         "run": "auvfleet-out",
         "init-quality": "auvfleet-init-quality",
+        "pareto": "auvfleet-pareto",
     }
     assert len(set(defaults.values())) == len(defaults)
 
