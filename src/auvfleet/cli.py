@@ -73,6 +73,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="METRES",
         help="side of the square domain [m] (default: 300, or 25000 for real)",
     )
+    rnd.add_argument(
+        "--max-current",
+        default=None,
+        metavar="FRACTION",
+        help="cap the current's speed at FRACTION of the AUVs' cruise speed (default: none)",
+    )
     rnd.add_argument("--out", required=True, metavar="DIR", help="output directory")
 
     env = sub.add_parser("env", help="build the environment; write its figures and exports")
@@ -300,8 +306,16 @@ def _cmd_scenario_random(args) -> int:
             size = math.nan
         if not math.isfinite(size):
             raise UsageError(f"--size: must be a positive number of metres (got {args.size!r})")
+    cap = None
+    if args.max_current is not None:
+        try:
+            cap = float(args.max_current)
+        except ValueError:
+            raise UsageError(
+                f"--max-current: must be a fraction of the cruise speed (got {args.max_current!r})"
+            ) from None
     try:
-        scene = random_scenario(seed, args.kind, auvs, size)
+        scene = random_scenario(seed, args.kind, auvs, size, cap)
     except RandomSceneError as exc:
         raise UsageError(f"--{exc.option}: {exc.problem}") from None
     written = write_scene(scene, _out_dir(args.out))

@@ -26,7 +26,7 @@ __all__ = ["SchedulerError", "SweepInterrupted", "SweepReport", "run_sweep"]
 
 # A mission takes a few times longer than a planning run; starting the long tasks first
 # keeps the workers busy to the end instead of leaving one long task alone at the tail.
-_COST = {"mission": 4.0, "plan": 1.0, "init": 0.3}
+_COST = {"campaign": 4.0, "mission": 4.0, "plan": 1.0, "init": 0.3}
 
 Progress = Callable[[int, int, int], None]  # (done, failed, remaining)
 
@@ -80,7 +80,7 @@ class SweepReport:
 
 def run_sweep(
     specs: Iterable[TaskSpec],
-    loaded: LoadedScenario,
+    loaded: LoadedScenario | None,
     store: TaskStore,
     *,
     workers: int | None = None,
@@ -93,8 +93,9 @@ def run_sweep(
     ----------
     specs : iterable of TaskSpec
         Duplicates are run once.
-    loaded : LoadedScenario
-        The scenario every spec names (by digest).
+    loaded : LoadedScenario or None
+        The scenario every spec names (by digest); None when every task brings its own
+        (a reliability campaign's).
     store : TaskStore
         Where finished tasks are kept.
     workers : int, optional
@@ -218,11 +219,13 @@ def _run_here(pending: Sequence[TaskSpec], loaded, finished, failed) -> None:
 # --- local worker processes -------------------------------------------------------------
 
 _LOADED: LoadedScenario | None = None  # the scenario, in a worker process
+_READY = False  # the worker was initialised (its scenario may be None: a campaign)
 
 
-def _init_worker(loaded: LoadedScenario, threads: int) -> None:
-    global _LOADED
+def _init_worker(loaded: LoadedScenario | None, threads: int) -> None:
+    global _LOADED, _READY
     _LOADED = loaded
+    _READY = True
     # Ctrl-C reaches the whole process group; the parent stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     import numba
@@ -232,7 +235,7 @@ def _init_worker(loaded: LoadedScenario, threads: int) -> None:
 
 
 def _execute_in_worker(spec: TaskSpec) -> tuple[dict[str, Any], float]:
-    assert _LOADED is not None, "worker not initialised"
+    assert _READY, "worker not initialised"
     return execute(spec, _LOADED)
 
 
@@ -297,7 +300,7 @@ def _run_dask(pending: Sequence[TaskSpec], loaded, client, finished, failed) -> 
     from distributed import as_completed
 
     # The scenario goes to every worker once, not with each task.
-    scene = client.scatter(loaded, broadcast=True)
+    scene = None if loaded is None else client.scatter(loaded, broadcast=True)
     futures = {
         client.submit(execute, spec, scene, key=f"auvfleet-{spec.key}"): spec for spec in pending
     }

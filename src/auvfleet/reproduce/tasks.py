@@ -25,8 +25,10 @@ from auvfleet.scenario.load import LoadedScenario
 
 __all__ = ["KINDS", "TaskSpec", "execute", "scenario_digest"]
 
-#: Task kinds: a planning run, a planning run then the mission, the initial swarms.
-KINDS = ("plan", "mission", "init")
+#: Task kinds: a planning run, a planning run then the mission, the initial swarms, and a
+#: reliability campaign's mission on a random scene of its own
+#: (:mod:`auvfleet.reproduce.campaign`).
+KINDS = ("plan", "mission", "init", "campaign")
 
 
 @dataclass(frozen=True)
@@ -136,14 +138,22 @@ def _scene(loaded: LoadedScenario) -> _WorkerScene:
     return _SCENE
 
 
-def execute(spec: TaskSpec, loaded: LoadedScenario) -> tuple[dict[str, Any], float]:
+def execute(spec: TaskSpec, loaded: LoadedScenario | None) -> tuple[dict[str, Any], float]:
     """Run one task; return its result (seed-determined values only) and its wall time [s].
+
+    A ``campaign`` task draws its own scene from its spec and takes no ``loaded``.
 
     Raises
     ------
     ValueError
         If ``loaded`` is not the scenario the spec names.
     """
+    if spec.kind == "campaign":
+        from .campaign import execute_campaign
+
+        return execute_campaign(spec)
+    if loaded is None:
+        raise ValueError(f"scenario: task {spec.label} needs its scenario")
     t0 = time.perf_counter()
     scene = _scene(loaded)
     if spec.scenario != scene.digest:

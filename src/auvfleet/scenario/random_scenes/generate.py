@@ -22,6 +22,7 @@ from auvfleet.scenario.random_scenes.scene import (
     SCENARIO_FILE,
     RandomScene,
     _check_arguments,
+    _check_max_current,
 )
 from auvfleet.scenario.random_scenes.seamounts import _seamounts_world
 
@@ -37,7 +38,11 @@ _WORLDS = {
 
 
 def random_scenario(
-    seed: int, kind: str | None = None, auvs: int | None = None, size: float | None = None
+    seed: int,
+    kind: str | None = None,
+    auvs: int | None = None,
+    size: float | None = None,
+    max_current: float | None = None,
 ) -> RandomScene:
     """Draw a random scenario that validates.
 
@@ -53,6 +58,10 @@ def random_scenario(
     size : float, optional
         Side of the square domain [m]; by default 300 m (25 km for ``real``). See
         :data:`SIZE_LIMITS`.
+    max_current : float, optional
+        The current's largest speed as a fraction of the AUVs' cruise speed, in (0, 2]:
+        the drawn current is scaled down to stay below it. By default the current is as
+        drawn (its layers' backgrounds up to half the cruise speed, plus vortices).
 
     Returns
     -------
@@ -68,6 +77,7 @@ def random_scenario(
         No scene could be drawn (not seen in practice).
     """
     seed, kind, count, size = _check_arguments(seed, kind, auvs, size)
+    max_current = _check_max_current(max_current)
     rng = np.random.default_rng(np.random.SeedSequence([seed, KINDS.index(kind)]))
     drawn = int(rng.integers(MIN_AUVS, MAX_AUVS + 1))  # always drawn: keeps the stream
     count = drawn if count is None else count
@@ -82,9 +92,11 @@ def random_scenario(
         movers = _place_movers(rng, world, s, fleet)
         if movers is None:
             continue
-        current, current_summary = _current_lines(rng, s)
+        current, current_summary = _current_lines(rng, s, max_current)
         text = _render(seed, kind, s, world, fleet, movers, current, current_summary)
-        return RandomScene(seed, kind, count, size, text, world.make_files(), world.heights)
+        return RandomScene(
+            seed, kind, count, size, text, world.make_files(), world.heights, max_current
+        )
     raise RuntimeError(f"no {kind} scene could be drawn for seed {seed} (size {size:g} m)")
 
 

@@ -72,6 +72,8 @@ class RandomScene:
         ``terrain.npy`` grid; for ``real`` the generator's own bilinear resampling of the
         NetCDF grid, within 5 mm of what the loader reads at 25 km (0.2 m at 150 km).
         None for ``seamounts``, whose seabed auvfleet builds from the scenario's seed.
+    max_current : float or None
+        The cap on the current's speed (a fraction of the cruise speed) it was drawn with.
     """
 
     seed: int
@@ -81,6 +83,7 @@ class RandomScene:
     text: str
     files: Mapping[str, bytes] = field(default_factory=dict)
     heights: NDArray[np.float64] | None = None
+    max_current: float | None = None
 
     @property
     def name(self) -> str:
@@ -90,7 +93,10 @@ class RandomScene:
     @property
     def command(self) -> str:
         """The command that writes this scene."""
-        return _command(self.seed, self.kind, self.auvs, self.size)
+        command = _command(self.seed, self.kind, self.auvs, self.size)
+        if self.max_current is not None:
+            command += f" --max-current {_number(self.max_current)}"
+        return command
 
 
 # ---------------------------------------------------------------------------------------
@@ -137,6 +143,22 @@ def _check_arguments(
             "size", f"too large for kind {kind!r}: at most {hi:g} m (got {size:g})"
         )
     return seed, kind, auvs, size
+
+
+def _check_max_current(value: object) -> float | None:
+    """The current's cap, a fraction of the cruise speed in (0, 2], or None."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise RandomSceneError(
+            "max-current", f"must be a fraction of the cruise speed (got {value!r})"
+        )
+    value = float(value)
+    if not (math.isfinite(value) and 0.0 < value <= 2.0):
+        raise RandomSceneError(
+            "max-current", f"must be a fraction of the cruise speed in (0, 2] (got {value:g})"
+        )
+    return value
 
 
 def _command(seed: int, kind: str, auvs: int, size: float) -> str:
