@@ -987,6 +987,15 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         return EXIT_OK
+    except OSError as exc:  # a full disk, an unwritable folder: atomic writes left no part
+        print(os_error_line(exc), file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def os_error_line(exc: OSError) -> str:
+    """One line naming the file an I/O error is about and what happened."""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    return f"cannot write {exc.filename}: {what}" if exc.filename else f"I/O error: {what}"
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -215,13 +215,14 @@ def _mission_row(mission) -> dict[str, Any]:
 
 
 def replay_command(spec: TaskSpec, result: dict[str, Any], folder: str = "d") -> str:
-    """The shell commands that write the scene of ``spec`` and fly its mission again."""
+    """The shell commands that write the scene of ``spec`` into ``folder`` and fly its
+    mission again into ``folder/run``."""
     run = f"auvfleet run {folder}/scenario.toml --seed {spec.seed}"
     p = dict(spec.params)
     for key in ("particles", "iterations"):
         if key in p:
             run += f" --{key} {p[key]}"
-    return f"{result['scene']['command']} --out {folder} && {run} --no-figures"
+    return f"{result['scene']['command']} --out {folder} && {run} --out {folder}/run --no-figures"
 
 
 # --- the tables --------------------------------------------------------------------------

@@ -9,6 +9,7 @@ of spec and result; a file that does not parse, names another spec or fails its 
 
 from __future__ import annotations
 
+import errno
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,8 +41,18 @@ class TaskStore:
         return self.folder / spec.file_name
 
     def save(self, spec: TaskSpec, result: dict[str, Any], elapsed_s: float) -> Path:
-        """Write the task's file atomically; return its path."""
-        self.folder.mkdir(parents=True, exist_ok=True)
+        """Write the task's file atomically; return its path.
+
+        Raises
+        ------
+        OSError
+            When the folder cannot be made or written (a full disk, no permission, a
+            file in its place); no part of the task's file is left behind.
+        """
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except FileExistsError:  # a file where the folder should be
+            raise NotADirectoryError(errno.ENOTDIR, "not a directory", str(self.folder)) from None
         body = {"spec": spec.as_dict(), "result": result}
         doc = {
             "format": FORMAT,

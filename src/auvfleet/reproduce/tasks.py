@@ -1,7 +1,8 @@
 """The unit of a reproduction sweep: one task, what identifies it and how it runs.
 
 A task is one independent computation — a planning run, a planning run followed by the
-fleet mission, or the initial swarms of one seed — fully named by a :class:`TaskSpec`:
+fleet mission, the initial swarms of one seed, or a reliability campaign's mission on a
+random scene drawn from the spec itself — fully named by a :class:`TaskSpec`:
 its kind, the optimizer, the optimizer's parameter overrides, the seed and a digest of
 the scenario. Two experiments asking for the same computation ask for the same task (the
 comparison's IMOPSO runs are the ablation's "IMOPSO" runs), so it runs once.
