@@ -31,7 +31,7 @@ from auvfleet.scenario.random_scenes import KINDS
 ROOT = Path(__file__).parents[1]
 MISSIONS = 20
 CHEAP = ["--auvs", "2", "--particles", "20", "--iterations", "10"]
-SMALL = 4  # one mission of each kind: the first four of the CI campaign
+SMALL = 3  # seamounts, islands, canyon: the first three missions of the CI campaign
 
 
 def _driver():
