@@ -25,6 +25,9 @@ at least 2·d_safe from each other; a goal's depth within a tenth of its horizon
 distance of its start's; and (in the grid kinds) in one connected body of navigable
 water. Moving obstacles cross the straight lines where the water has room for them,
 their tracks kept clear of the seabed, the surface and the solids.
+The current's layers have backgrounds up to half the cruise speed, to which vortices add;
+``max_current`` caps the whole field at a fraction of the cruise speed (scaling it after
+every draw, so the rest of the scene is unchanged).
 
 Every length of the scene follows its size: between the default scenario's 200 m box and
 salish-sea's 30 km, a quantity q is interpolated log-linearly,
