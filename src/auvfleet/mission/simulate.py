@@ -64,6 +64,7 @@ def dwa_config(scenario: Scenario) -> DWAConfig:
         vertical_levels=d.vertical_levels,
         yaw_resolution=d.yaw_resolution,
         weight_rates=tuple(d.weight_rates),
+        progress_scale=d.progress_scale,
     )
 
 

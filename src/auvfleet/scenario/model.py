@@ -409,6 +409,8 @@ class DWA(_Section):
         0.7,
     ]
     """λ of the softmax weights for goal, obstacle, smoothness and energy."""
+    progress_scale: PositiveFloat = 1.0
+    """t̃ = mission progress × this scale in w_j(t̃) = softmax(−λ t̃) (§4.2)."""
 
 
 class Mission(_Section):
