@@ -266,6 +266,7 @@ class Optimizer:
         self._last_penalty = np.empty(0)
         self._best_x: np.ndarray | None = None
         self._best_f = np.inf
+        self._best_penalty = 0.0  # the penalised part of the best's fitness (0: none)
         self._history: dict[str, list[float]] = {"best": [], "mean": [], "diversity": []}
 
         X, F = self._initialize(problem, rng)
@@ -382,6 +383,7 @@ class Optimizer:
             # The first call sets a best even if all are +inf, so it is always defined.
             self._best_x = X[i].copy()
             self._best_f = float(F_final[i])
+            self._best_penalty = float(self._last_penalty[i])
         return F
 
     def _rescore(self, base: np.ndarray, penalty: np.ndarray, progress: float) -> np.ndarray:

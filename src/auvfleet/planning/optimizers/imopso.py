@@ -223,7 +223,11 @@ class IMOPSO(PSO):
     variance, of the positions as they are — box-normalised, δ = 1e−4 fired at iteration
     ~30 on the default scene, while the best plan still fell from J ≈ 1060 to 800). The
     iteration where it first fires is the result's ``stop_iteration``; the run ends there
-    when ``stop_on_convergence``.
+    when ``stop_on_convergence``. **Decision:** it does not fire while the best plan is
+    penalised (a problem with ``evaluate_parts``: its penalty part > 0) — on the default
+    scene the best stalled for 10 iterations at iterations 10 and 18 of two seeds in 20,
+    still infeasible, and stopping there lost the plan (J 24 844 and 9 598 against 857
+    and 831 with the whole budget).
 
     References
     ----------
@@ -520,6 +524,10 @@ class IMOPSO(PSO):
     def _converged(self, iteration: int) -> bool:
         """The convergence test of §5.6 after ``iteration`` (see Notes)."""
         if not self.convergence:
+            return False
+        if self._best_penalty > 0.0:
+            # A swarm whose best still violates a constraint has stalled, not converged:
+            # the dynamic penalty is still growing to push it out (see Notes).
             return False
         return convergence_test(
             self._history["best"],
