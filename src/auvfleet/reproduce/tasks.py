@@ -173,7 +173,7 @@ def execute(spec: TaskSpec, loaded: LoadedScenario | None) -> tuple[dict[str, An
             scene.env,
             algorithm=spec.algorithm,
             seed=spec.seed,
-            params={**equal_budget_params(spec.algorithm), **spec.params},
+            params={**equal_budget_params(spec.algorithm), **dict(spec.params)},
         )
         result = {"plan": plan_summary(plan)}
         if spec.kind == "mission":
