@@ -7,6 +7,7 @@ is not a success (later commands: an infeasible plan, a failed mission).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -479,8 +480,26 @@ def _planner_choice(args, scenario) -> tuple[str, dict]:
     try:  # the optimizer checks its values when it is made
         get_optimizer(algorithm, **resolve_params(scenario, algorithm, params))
     except ValueError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(_name_param(str(exc), algorithm, params, scenario)) from None
     return algorithm, params
+
+
+def _name_param(message: str, algorithm: str, params: dict, scenario) -> str:
+    """An optimizer's ``"w must be ..."`` as ``"--param w: must be ..."`` (or the
+    option or scenario field the value came from), so that the line names its source."""
+    m = re.match(r"^(?:parameter )?'?(\w+)'?:? (.*)$", message, re.DOTALL)
+    if not m or m.group(1) in ("unknown",):
+        return message
+    key, rest = m.groups()
+    if key in params:
+        where = f"--{key}" if key in ("particles", "iterations") else f"--param {key}"
+    elif key in scenario.algorithms.get(algorithm, {}):
+        where = f"algorithms.{algorithm}.{key}"
+    elif key in ("particles", "iterations"):
+        where = f"planner.{key}"
+    else:
+        return message
+    return f"{where}: {rest}"
 
 
 def _plan(args, loaded: LoadedScenario, env, out: Path, choice: tuple[str, dict]):
@@ -973,6 +992,15 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         return EXIT_OK
+    except MemoryError:
+        # The last line of defence: the scenario's sizes are capped when it is loaded, but
+        # a population or sample count can still ask for more than the machine has.
+        print(
+            "memory: the input asks for more memory than this machine has (lower the "
+            "particles, samples, grids or the domain)",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":  # pragma: no cover

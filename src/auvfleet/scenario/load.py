@@ -180,9 +180,14 @@ def _describe(value) -> str:
 def _validation_problems(exc: ValidationError) -> list[str]:
     problems = []
     short_vectors: dict[tuple, int] = {}
+    union: dict[str, int] = {}
     for err in exc.errors(include_url=False):
         # Unions add the branch's type name to the location; it means nothing to a user.
-        loc = tuple(p for p in err["loc"] if p not in ("float", "int", "bool", "str"))
+        loc = tuple(
+            p
+            for p in err["loc"]
+            if p not in ("float", "int", "bool", "str") and not str(p).startswith(("literal[", "constrained-"))
+        )
         kind = err["type"]
         got = err.get("input")
         if kind == "missing" and loc and isinstance(loc[-1], int):
@@ -216,7 +221,12 @@ def _validation_problems(exc: ValidationError) -> list[str]:
             msg = f"{err['msg'].replace('Input should be', 'must be')} (got {_describe(got)})"
         else:
             msg = err["msg"].replace("Input should be", "must be")
-        problems.append(f"{field_path(loc)}: {msg}")
+        where = field_path(loc)
+        if where in union:  # one branch of a union (a number or "auto"): one line for all
+            problems[union[where]] += f", or {msg}"
+            continue
+        union[where] = len(problems)
+        problems.append(f"{where}: {msg}")
     for loc, length in short_vectors.items():
         problems.append(f"{field_path(loc)}: must have {length} values")
     return problems

@@ -15,6 +15,7 @@ from __future__ import annotations
 import itertools
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 
 Float = Annotated[float, Strict()]
@@ -500,6 +501,7 @@ class Scenario(_Section):
                     "terrain.file: a NetCDF or GeoTIFF bathymetry needs a [geo] section "
                     "with origin = [lat, lon]"
                 )
+        problems += _size_problems(self)
         for i, a in enumerate(self.auvs):
             for what in ("start", "goal"):
                 if getattr(a, what) is not None and getattr(a, f"{what}_geo") is not None:
@@ -522,6 +524,42 @@ class Scenario(_Section):
                     update[what] = tuple(float(c) for c in frame.points_local([g])[0])
             auvs.append(a.model_copy(update=update))
         return self.model_copy(update={"auvs": auvs})
+
+
+#: The most nodes of the terrain grid (the built-ins have 40,401 to 90,601): beyond it
+#: the grids of heights, slopes and distances would not fit in memory.
+MAX_TERRAIN_NODES = 25_000_000
+#: The most current values stored (snapshots × layers × grid² × 2 components; the default
+#: scene has about 8 million).
+MAX_CURRENT_VALUES = 200_000_000
+
+
+def _size_problems(s: Scenario) -> list[str]:
+    """Grids too large to build: a fuzzed or mistyped resolution, domain or current grid
+    would otherwise end in an out-of-memory crash long after the file was accepted."""
+    problems = []
+    res = s.terrain.resolution
+    with np.errstate(over="ignore"):
+        nodes = [max(2.0, float(np.float64(hi) - np.float64(lo)) / res + 1.0) for lo, hi in
+                 (s.domain.x, s.domain.y)]
+    total = nodes[0] * nodes[1]
+    if not total <= MAX_TERRAIN_NODES:
+        problems.append(
+            f"terrain.resolution: {res:g} m over the domain makes a terrain grid of "
+            f"{nodes[0]:.3g} × {nodes[1]:.3g} nodes, more than the {MAX_TERRAIN_NODES:,} "
+            "allowed (coarsen the resolution or shrink the domain)"
+        )
+    c = s.current
+    if c.mode != "file":
+        snapshots = c.duration / c.snapshot_dt + 1.0
+        values = 2.0 * snapshots * max(len(c.layers), 1) * float(c.grid) ** 2
+        if not values <= MAX_CURRENT_VALUES:
+            problems.append(
+                f"current: {snapshots:.3g} snapshots (duration / snapshot_dt) of "
+                f"{len(c.layers)} layers on a {c.grid}² grid are {values:.3g} values, more "
+                f"than the {MAX_CURRENT_VALUES:,} allowed (fewer snapshots or a coarser grid)"
+            )
+    return problems
 
 
 def _is_geo_file(name: str) -> bool:

@@ -50,6 +50,8 @@ A problem without ``evaluate_parts`` is scored as it is evaluated and nothing is
 
 from __future__ import annotations
 
+import math
+
 import inspect
 import time
 from collections.abc import Callable
@@ -513,7 +515,18 @@ def get_optimizer(name: str, **params: Any) -> Optimizer:
         raise ValueError(
             f"unknown parameter {unknown[0]!r} for {name} (parameters: {', '.join(known)})"
         )
+    for key, value in params.items():
+        # NaN passes every `x < 0` check of the constructors and then poisons the swarm;
+        # infinity is meaningful only as "no velocity clamp".
+        if isinstance(value, float) and not (
+            math.isfinite(value) or (key in _INFINITE_OK and value == math.inf)
+        ):
+            raise ValueError(f"{key} must be a finite number, got {value!r}")
     return cls(**params)
+
+
+#: Parameters for which +inf means something (no limit).
+_INFINITE_OK = frozenset({"vmax_fraction"})
 
 
 def optimizer_parameters(name: str) -> dict[str, Any]:

@@ -245,8 +245,9 @@ class GA(Optimizer):
             raise ValueError(f"elite must be in [0, particles), got {elite!r}")
         if tournament_size < 1:
             raise ValueError(f"tournament_size must be >= 1, got {tournament_size!r}")
-        if eta_c < 0 or eta_m < 0:
-            raise ValueError("eta_c and eta_m must be >= 0")
+        for key, value in (("eta_c", eta_c), ("eta_m", eta_m)):
+            if value < 0:
+                raise ValueError(f"{key} must be >= 0, got {value!r}")
         if mutation_rate < 0:
             raise ValueError(f"mutation_rate must be >= 0, got {mutation_rate!r}")
         self.crossover_prob = float(crossover_prob)
