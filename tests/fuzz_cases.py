@@ -75,7 +75,9 @@ def _toml_value(value) -> str:
     if isinstance(value, list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, dict):
-        return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}" for k, v in value.items()) + "}"
+        return (
+            "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}" for k, v in value.items()) + "}"
+        )
     raise TypeError(type(value))
 
 
@@ -174,7 +176,11 @@ def _perturb_value(data: dict, draw, edits: list[str]) -> tuple[str, str]:
         wrong_type = (
             isinstance(old, (int, float))
             and not isinstance(old, bool)
-            and (isinstance(new, (str, list, dict, bool)) or new != new or new in (math.inf, -math.inf))
+            and (
+                isinstance(new, (str, list, dict, bool))
+                or new != new
+                or new in (math.inf, -math.inf)
+            )
         )
         return ("typed" if wrong_type else kind), where
     if kind == "scaled" and isinstance(old, (int, float)) and not isinstance(old, bool):
@@ -270,7 +276,9 @@ def scenario_cases(draw, bases=BASE_NAMES) -> ScenarioCase:
         edits.append(f"truncated at byte {cut}")
     elif mode == "bytes":
         at = draw(st.integers(0, len(content)))
-        junk = draw(st.sampled_from([b"\xff", b"\xc3\x28", b"\x80\x80", b"\xfe\xff", b"\xed\xa0\x80"]))
+        junk = draw(
+            st.sampled_from([b"\xff", b"\xc3\x28", b"\x80\x80", b"\xfe\xff", b"\xed\xa0\x80"])
+        )
         content = content[:at] + junk + content[at:]
         edits.append(f"bytes {junk!r} at {at}")
     return ScenarioCase(base, content, edits, typed)
@@ -299,7 +307,7 @@ def run_cli(*args) -> Outcome:
             code = main([str(a) for a in args])
         except SystemExit as exc:
             code = 0 if exc.code is None else exc.code
-        except BaseException as exc:  # noqa: BLE001 - the oracle reports it
+        except BaseException as exc:
             code, exception = -1, exc
     return Outcome(code, out.getvalue(), err.getvalue(), exception)
 
@@ -466,7 +474,9 @@ def check_param_case(case: ParamCase, scenario: Path, folder: Path) -> bool:
     label = f"{case.algorithm} {case.items}"
     check_outcome(outcome, f"plan --param {label}", allowed=(2,))
     accepted = outcome.stderr.startswith("--out:")
-    if not accepted and not re.match(r"^(--param|--particles|--iterations|[\w.]+:)", outcome.stderr):
+    if not accepted and not re.match(
+        r"^(--param|--particles|--iterations|[\w.]+:)", outcome.stderr
+    ):
         raise OracleError(f"plan --param {label}: names no parameter:\n{outcome.stderr}")
     return accepted
 

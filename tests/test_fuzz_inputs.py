@@ -15,10 +15,10 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, example, given, settings
+
 from fuzz_cases import (
     SMALL_BASE,
-    FileCase,
-    ParamCase,
     ScenarioCase,
     base_document,
     check_param_case,
@@ -30,7 +30,6 @@ from fuzz_cases import (
     run_cli,
     scenario_cases,
 )
-from hypothesis import HealthCheck, example, given, settings
 
 settings.register_profile(
     "fuzz",
@@ -57,7 +56,9 @@ def _doc(base: str, **edits) -> bytes:
 # a current grid too big (a traceback from `env`), a union's branch name in the message.
 @example(ScenarioCase("small", _doc("small", terrain__resolution=0.002), ["resolution"]))
 @example(ScenarioCase("small", _doc("small", current__grid=100000), ["grid"]))
-@example(ScenarioCase("default", _doc("default", planner__samples=-3), ["samples"], "planner.samples"))
+@example(
+    ScenarioCase("default", _doc("default", planner__samples=-3), ["samples"], "planner.samples")
+)
 @example(ScenarioCase("small", _doc("small", domain__x=[-1e300, 1e300]), ["domain.x"]))
 def test_every_scenario_command_rejects_bad_scenarios_cleanly(case):
     with tempfile.TemporaryDirectory() as folder:
@@ -139,7 +140,9 @@ def test_huge_current_grid_is_rejected_by_name(cli, write_scenario, small_text, 
 
 
 def test_a_union_field_is_one_line_naming_the_field(cli, write_scenario, small_text):
-    text = small_text.replace('seed = 7\n', 'seed = 7\n[planner]\nsamples = -3\n')
+    text = small_text.replace("seed = 7\n", "seed = 7\n[planner]\nsamples = -3\n")
     result = cli("scenario", "validate", write_scenario(text))
     assert result.returncode == 2
-    assert result.stderr.splitlines() == ["planner.samples: must be >= 4 (got -3), or must be 'auto'"]
+    assert result.stderr.splitlines() == [
+        "planner.samples: must be >= 4 (got -3), or must be 'auto'"
+    ]

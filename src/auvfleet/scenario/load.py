@@ -186,7 +186,8 @@ def _validation_problems(exc: ValidationError) -> list[str]:
         loc = tuple(
             p
             for p in err["loc"]
-            if p not in ("float", "int", "bool", "str") and not str(p).startswith(("literal[", "constrained-"))
+            if p not in ("float", "int", "bool", "str")
+            and not str(p).startswith(("literal[", "constrained-"))
         )
         kind = err["type"]
         got = err.get("input")

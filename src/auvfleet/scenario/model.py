@@ -540,8 +540,10 @@ def _size_problems(s: Scenario) -> list[str]:
     problems = []
     res = s.terrain.resolution
     with np.errstate(over="ignore"):
-        nodes = [max(2.0, float(np.float64(hi) - np.float64(lo)) / res + 1.0) for lo, hi in
-                 (s.domain.x, s.domain.y)]
+        nodes = [
+            max(2.0, float(np.float64(hi) - np.float64(lo)) / res + 1.0)
+            for lo, hi in (s.domain.x, s.domain.y)
+        ]
     total = nodes[0] * nodes[1]
     if not total <= MAX_TERRAIN_NODES:
         problems.append(

@@ -50,9 +50,8 @@ A problem without ``evaluate_parts`` is scored as it is evaluated and nothing is
 
 from __future__ import annotations
 
-import math
-
 import inspect
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
