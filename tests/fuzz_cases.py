@@ -309,7 +309,15 @@ def run_cli(*args) -> Outcome:
             code = 0 if exc.code is None else exc.code
         except BaseException as exc:
             code, exception = -1, exc
-    return Outcome(code, out.getvalue(), err.getvalue(), exception)
+    outcome = Outcome(code, out.getvalue(), err.getvalue(), exception)
+    if RECORDER is not None:
+        RECORDER.append((str(args[0]) if args[0] != "scenario" else f"scenario {args[1]}", outcome))
+    return outcome
+
+
+#: When a list, every :func:`run_cli` appends ``(command, outcome)`` to it (the benchmark's
+#: counts).
+RECORDER: list | None = None
 
 
 class OracleError(AssertionError):
