@@ -258,7 +258,7 @@ class Optimizer:
         self._history: dict[str, list[float]] = {"best": [], "mean": [], "diversity": []}
 
         X, F = self._initialize(problem, rng)
-        self._check_budget(0, self.particles)
+        self._check_budget(0, self._nfev)
         self._record(X, F)
         if callback is not None:
             callback(0, self._best_f)
