@@ -146,3 +146,14 @@ def test_a_union_field_is_one_line_naming_the_field(cli, write_scenario, small_t
     assert result.stderr.splitlines() == [
         "planner.samples: must be >= 4 (got -3), or must be 'auto'"
     ]
+
+
+def test_a_start_at_1e300_is_outside_without_an_overflow_warning(tmp_path):
+    # Found by benchmarks/fuzz_inputs.py: numpy's RuntimeWarning on stderr from the
+    # starts' separation check, beside the problem line.
+    data = base_document("default")
+    data["auvs"][1]["start"][2] = 1e300
+    case = ScenarioCase("default", dump_toml(data).encode(), ["auvs[1].start[2] = 1e300"])
+    assert check_scenario_case(case, tmp_path) == 2
+    out = run_cli("scenario", "validate", tmp_path / "scenario.toml")
+    assert out.stderr == "auvs[1].start: [15.0, 40.0, 1e+300] is outside the domain in z\n"

@@ -6,6 +6,8 @@ where the AUVs start and end, whether names are unique, whether layer indices ex
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from auvfleet.environment.build import build_obstacles, build_terrain, domain_bounds
@@ -118,7 +120,8 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
     d_safe = scenario.safety.d_safe
     for i in range(len(starts)):
         for j in range(i):
-            gap = float(np.linalg.norm(starts[i] - starts[j]))
+            # math.dist scales: a start at 1e300 m is far, not an overflow warning.
+            gap = math.dist(starts[i], starts[j])
             if gap < d_safe:
                 problems.append(
                     f"auvs[{i}].start: {gap:.2f} m from auvs[{j}] {scenario.auvs[j].name!r}, "
