@@ -18,6 +18,7 @@ import json
 import math
 import re
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -302,14 +303,24 @@ def run_cli(*args) -> Outcome:
 
     out, err = io.StringIO(), io.StringIO()
     exception = None
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    # Every warning is shown (as a user running the command would see it on stderr), not
+    # swallowed by pytest's capture or Python's once-per-place filter.
+    with (
+        contextlib.redirect_stdout(out),
+        contextlib.redirect_stderr(err),
+        warnings.catch_warnings(record=True) as caught,
+    ):
+        warnings.simplefilter("always")
         try:
             code = main([str(a) for a in args])
         except SystemExit as exc:
             code = 0 if exc.code is None else exc.code
         except BaseException as exc:
             code, exception = -1, exc
-    outcome = Outcome(code, out.getvalue(), err.getvalue(), exception)
+    shown = "".join(
+        warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught
+    )
+    outcome = Outcome(code, out.getvalue(), err.getvalue() + shown, exception)
     if RECORDER is not None:
         RECORDER.append((str(args[0]) if args[0] != "scenario" else f"scenario {args[1]}", outcome))
     return outcome
@@ -328,6 +339,8 @@ def check_outcome(outcome: Outcome, what: str, allowed=(0, 2)) -> None:
     """The rules every command obeys on any input; raises :class:`OracleError`."""
     if outcome.exception is not None:
         raise OracleError(f"{what}: {type(outcome.exception).__name__}: {outcome.exception}")
+    if "Warning: " in outcome.stderr:
+        raise OracleError(f"{what}: a warning on stderr:\n{outcome.stderr}")
     if "Traceback" in outcome.stderr:
         raise OracleError(f"{what}: traceback on stderr:\n{outcome.stderr}")
     if outcome.code not in allowed:

@@ -14,8 +14,9 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 
 from fuzz_cases import (
     SMALL_BASE,
@@ -91,12 +92,15 @@ def test_bad_bathymetry_and_current_files_name_the_file(case):
 
 
 @pytest.mark.slow
-@settings(FUZZ, max_examples=12)
+@settings(FUZZ, max_examples=12, suppress_health_check=list(HealthCheck))
 @given(case=scenario_cases(bases=("small",)).filter(lambda c: c.content is not None))
 def test_valid_perturbations_build_and_plan(case):
     # The perturbations `validate` accepts must build (`env`) and plan on a tiny budget
     # (exit 0, or 3 for an infeasible plan) — never crash after the file was accepted.
     with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "scenario.toml"
+        path.write_bytes(case.content)
+        assume(run_cli("scenario", "validate", path).code == 0)
         check_scenario_case(case, Path(folder), heavy=True)
 
 
@@ -157,3 +161,22 @@ def test_a_start_at_1e300_is_outside_without_an_overflow_warning(tmp_path):
     assert check_scenario_case(case, tmp_path) == 2
     out = run_cli("scenario", "validate", tmp_path / "scenario.toml")
     assert out.stderr == "auvs[1].start: [15.0, 40.0, 1e+300] is outside the domain in z\n"
+
+
+@pytest.mark.parametrize(("key", "value"), [("sigma", [1e-300, 8.0]), ("center", [1e300, 40.0])])
+def test_extreme_seamounts_build_without_warnings_or_nan(tmp_path, key, value):
+    # Found by the fuzzing: a needle seamount (sigma 1e-300 m) printed numpy's divide and
+    # invalid-value warnings and put NaN at its centre; one at 1e300 m, an overflow warning.
+    from auvfleet.environment.build import build_loaded
+    from auvfleet.scenario.load import load_scenario
+
+    data = base_document("small")
+    data["seamounts"][0][key] = value
+    path = tmp_path / "scenario.toml"
+    path.write_bytes(dump_toml(data).encode())
+    out = run_cli("scenario", "validate", path)
+    assert (out.code, out.stderr) == (0, "")
+    heights = build_loaded(load_scenario(str(path))).terrain.heights
+    assert np.all(np.isfinite(heights))
+    if key == "sigma":  # the needle keeps its height at its centre node (30, 40)
+        assert heights.max() >= 25.0

@@ -131,10 +131,14 @@ class Terrain:
         base = base + smoothed_noise(gx.shape, noise_std, noise_length / dx, rng)
         composite = base.copy()
         for mount in seamounts:
-            peak = mount.height * np.exp(
-                -((gx - mount.center[0]) ** 2) / (2.0 * mount.sigma[0] ** 2)
-                - (gy - mount.center[1]) ** 2 / (2.0 * mount.sigma[1] ** 2)
-            )
+            # A seamount far off (centre 1e300 m) or a needle (sigma 1e-300 m) overflows
+            # to exp(-inf) = 0, harmlessly; only its centre's 0/0 needs its height back.
+            with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+                peak = mount.height * np.exp(
+                    -((gx - mount.center[0]) ** 2) / (2.0 * mount.sigma[0] ** 2)
+                    - (gy - mount.center[1]) ** 2 / (2.0 * mount.sigma[1] ** 2)
+                )
+            peak[np.isnan(peak)] = mount.height
             np.maximum(composite, peak, out=composite)
         if roughness_std > 0:
             composite = composite + rng.normal(0.0, roughness_std, gx.shape)
