@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, assume, example, given, settings
 
 from fuzz_cases import (
     SMALL_BASE,
+    ParamCase,
     ScenarioCase,
     base_document,
     check_param_case,
@@ -69,6 +70,10 @@ def test_every_scenario_command_rejects_bad_scenarios_cleanly(case):
 @pytest.mark.slow
 @settings(FUZZ, max_examples=560)
 @given(case=param_cases())
+# Found by the fuzzing: GA's and BOA's "ga needs particles >= 2" named no field.
+@example(case=ParamCase("ga", ["particles=1"]))
+@example(case=ParamCase("boa", ["particles=1"]))
+@example(case=ParamCase("pso", ["w=nan"]))
 def test_every_param_value_is_checked_before_any_work(case, tmp_path_factory):
     scenario = tmp_path_factory.mktemp("scn") / "small.toml"
     scenario.write_text(SMALL_BASE)
@@ -105,14 +110,13 @@ def test_valid_perturbations_build_and_plan(case):
 
 
 @pytest.mark.slow
-@settings(FUZZ, max_examples=10)
+@settings(FUZZ, max_examples=10, suppress_health_check=list(HealthCheck))
 @given(case=param_cases())
 def test_accepted_param_values_plan(case, tmp_path_factory):
     scenario = tmp_path_factory.mktemp("scn") / "small.toml"
     scenario.write_text(SMALL_BASE)
     with tempfile.TemporaryDirectory() as folder:
-        if not check_param_case(case, scenario, Path(folder)):
-            return
+        assume(check_param_case(case, scenario, Path(folder)))
         out = run_cli(
             "plan", scenario, "--algorithm", case.algorithm, "--out", Path(folder) / "p",
             "--no-figures", "--particles", "2", "--iterations", "1",

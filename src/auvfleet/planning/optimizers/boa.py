@@ -141,7 +141,7 @@ class BOA(Optimizer):
     ) -> None:
         super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if self.particles < 2:
-            raise ValueError("boa needs particles >= 2 for its local search")
+            raise ValueError("particles must be >= 2 for boa (its local search pairs butterflies)")
         if not sensory_modality > 0:
             raise ValueError(f"sensory_modality must be > 0, got {sensory_modality!r}")
         if modality_increase < 0:

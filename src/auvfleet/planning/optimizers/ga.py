@@ -240,7 +240,7 @@ class GA(Optimizer):
     ) -> None:
         super().__init__(particles=particles, iterations=iterations, seeding=seeding)
         if self.particles < 2:
-            raise ValueError("ga needs particles >= 2 to pair parents")
+            raise ValueError("particles must be >= 2 for ga (it pairs parents)")
         if not 0 <= elite < self.particles:
             raise ValueError(f"elite must be in [0, particles), got {elite!r}")
         if tournament_size < 1:
