@@ -3,10 +3,11 @@ the bathymetry / current files answer any perturbation of a valid input with exi
 one-line-per-problem exit 2 naming the field or file, never a traceback.
 
 The strategies and the oracle are in ``fuzz_cases.py`` (shared with
-``benchmarks/fuzz_inputs.py``, which runs 10,000 examples). CI's examples, 2,046 in all:
-1,400 scenario files (each fed to validate, show, env, plan, run and init-quality), 560
-``--param`` sets, 60 bathymetry / current files, 12 perturbed scenarios built and planned
-and 10 ``--param`` sets planned when accepted, and the explicit regressions.
+``benchmarks/fuzz_inputs.py``, which runs 10,000 examples). CI's generated examples,
+2,042 in all: 1,400 scenario files (each fed to validate, show, env, plan, run and
+init-quality), 560 ``--param`` sets, 60 bathymetry / current files, 12 perturbed scenarios
+built and planned and 10 ``--param`` sets planned when accepted; and the explicit
+regressions.
 """
 
 from __future__ import annotations
