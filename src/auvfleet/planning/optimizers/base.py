@@ -51,6 +51,7 @@ A problem without ``evaluate_parts`` is scored as it is evaluated and nothing is
 from __future__ import annotations
 
 import inspect
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -270,7 +271,7 @@ class Optimizer:
         self._history: dict[str, list[float]] = {"best": [], "mean": [], "diversity": []}
 
         X, F = self._initialize(problem, rng)
-        self._check_budget(0, self.particles)
+        self._check_budget(0, self._nfev)
         self._record(X, F)
         if callback is not None:
             callback(0, self._best_f)
@@ -571,10 +572,20 @@ def get_optimizer(name: str, **params: Any) -> Optimizer:
             f"unknown parameter {unknown[0]!r} for {name} (parameters: {', '.join(known)})"
         )
     for key, value in params.items():
+        # NaN passes every `x < 0` check of the constructors and then poisons the swarm;
+        # infinity is meaningful only as "no velocity clamp".
+        if isinstance(value, float) and not (
+            math.isfinite(value) or (key in _INFINITE_OK and value == math.inf)
+        ):
+            raise ValueError(f"{key} must be a finite number, got {value!r}")
         problem = check_param(name, key, value)
         if problem:
             raise ValueError(f"parameter {key!r} of {name}: {problem}")
     return cls(**params)
+
+
+#: Parameters for which +inf means something (no limit).
+_INFINITE_OK = frozenset({"vmax_fraction"})
 
 
 def optimizer_parameters(name: str) -> dict[str, Any]:
