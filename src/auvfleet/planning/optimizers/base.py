@@ -51,7 +51,6 @@ A problem without ``evaluate_parts`` is scored as it is evaluated and nothing is
 from __future__ import annotations
 
 import inspect
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -572,20 +571,12 @@ def get_optimizer(name: str, **params: Any) -> Optimizer:
             f"unknown parameter {unknown[0]!r} for {name} (parameters: {', '.join(known)})"
         )
     for key, value in params.items():
-        # NaN passes every `x < 0` check of the constructors and then poisons the swarm;
-        # infinity is meaningful only as "no velocity clamp".
-        if isinstance(value, float) and not (
-            math.isfinite(value) or (key in _INFINITE_OK and value == math.inf)
-        ):
-            raise ValueError(f"{key} must be a finite number, got {value!r}")
+        # One definition of what a value may be (the optimizer's param_ranges): NaN is
+        # outside every range, and so is infinity but where it means "no limit".
         problem = check_param(name, key, value)
         if problem:
             raise ValueError(f"parameter {key!r} of {name}: {problem}")
     return cls(**params)
-
-
-#: Parameters for which +inf means something (no limit).
-_INFINITE_OK = frozenset({"vmax_fraction"})
 
 
 def optimizer_parameters(name: str) -> dict[str, Any]:
