@@ -401,3 +401,52 @@ def test_an_obstacle_seen_for_two_steps_does_not_end_the_mission():
     result = run_mission(scenario, env, plan, seed=29, algorithm="gwo")
     assert result.collisions == []
     assert all(result.reached.values())
+
+
+def test_an_auv_waiting_for_its_departure_gives_way_to_a_moving_obstacle():
+    # Waiting for its departure, 'b' kept station at its start while an obstacle ran
+    # through it (the campaign's canyon seed 0: 2.7 m inside the sphere). It now gives
+    # way and comes back.
+    extra = """
+[dynamic]
+radius = 3.0
+accel_noise_var = [0.0, 0.0, 0.0]
+
+[[dynamic.obstacles]]
+name = "through-b"
+start = [20.0, 10.0, 25.0]
+velocity = [0.0, 1.2, 0.0]
+waypoints = [[20.0, 78.0, 25.0]]
+"""
+    scenario, env = build(
+        open_water(
+            auv("a", (10.0, 40.0, 25.0), (110.0, 40.0, 25.0))
+            + auv("b", (20.0, 40.0, 25.0), (110.0, 60.0, 25.0)),
+            extra=extra,
+        )
+    )
+    plan = straight_plan(scenario)
+    from auvfleet.mission import simulate
+
+    original = simulate.smooth_fleet
+
+    def delayed(*args, **kwargs):
+        smooth = original(*args, **kwargs)
+        smooth.delays[1] = 40.0  # b departs at t = 40 s; the obstacle passes at ~25 s
+        return smooth
+
+    simulate.smooth_fleet = delayed
+    try:
+        result = run_mission(scenario, env, plan, seed=0)
+    finally:
+        simulate.smooth_fleet = original
+    assert result.collisions == []
+    assert all(result.reached.values())
+    tr = result.trace
+    gap = np.linalg.norm(tr.positions[:, 1] - tr.obstacle_positions[:, 0], axis=1) - 3.0
+    assert gap.min() > 0.0
+    # It moved off its start while waiting, and was back there before departing.
+    waiting = tr.t < 40.0
+    off = np.linalg.norm(tr.positions[waiting, 1] - np.array([20.0, 40.0, 25.0]), axis=1)
+    assert off.max() > 3.0
+    assert off[-1] <= scenario.mission.goal_tolerance

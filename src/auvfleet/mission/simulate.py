@@ -268,10 +268,14 @@ def run_mission(
         new_intents = [None] * M
         controls = [np.zeros(3) for _ in range(M)]
         decided: set[int] = set()
+        holding = np.zeros(M, dtype=bool)
         for m in order:
             st = states[m]
-            if t < delays[m]:  # waiting for its departure: station keeping at the start
+            waiting = t < delays[m]
+            if waiting and not _must_give_way(st, starts[m], hazards, safety, ms.goal_tolerance):
+                # Waiting for its departure: station keeping at the start.
                 new_intents[m] = np.repeat(st.position[None], cfg.horizon, axis=0)
+                holding[m] = True
                 decided.add(m)
                 continue
             neighbours = []
@@ -296,7 +300,7 @@ def run_mission(
                 t,
                 st,
                 limits[m],
-                route.local_goal,
+                starts[m] if waiting else route.local_goal,  # a waiting AUV gives way
                 hazards,
                 neighbours,
                 cfg,
@@ -328,7 +332,7 @@ def run_mission(
 
         # Everyone moves in the true current; the obstacles step on.
         for m in order:
-            if t < delays[m]:
+            if holding[m]:
                 continue
             st = states[m]
             c = env.current(st.position[None], t)[0]
@@ -562,6 +566,19 @@ def run_mission(
         metrics=metrics,
         events=events,
     )
+
+
+def _must_give_way(state: VehicleState, start, hazards: Hazards, safety: Safety, tol: float):
+    """Whether an AUV waiting for its departure must leave its station: a predicted
+    moving obstacle comes within d_safe + δ_min of it over the horizon, or it is still
+    out of place after giving way (more than ``tol`` from its start, or moving)."""
+    p = np.asarray(state.position, dtype=np.float64)
+    if np.linalg.norm(p - start) > tol or state.speed > 0.0:
+        return True
+    if hazards.centres.shape[1] == 0:
+        return False
+    gap = np.linalg.norm(hazards.centres - p, axis=-1) - hazards.inflate  # (T_p, n)
+    return bool(np.nanmin(gap) < safety.d_safe + safety.delta_min)
 
 
 def _route_conflict(
