@@ -165,7 +165,8 @@ def test_a_dask_worker_killed_mid_task_and_the_sweep_completes(
                 time.sleep(0.02)
         out, err = proc.communicate(timeout=600)
     assert proc.returncode == 0, err
-    assert f"{COMPARISON_TASKS} tasks computed, 0 reused, 0 failed" in out
+    # A failed task raises (ReproductionFailed, exit 3): a finished sweep names none.
+    assert f"{COMPARISON_TASKS} tasks computed, 0 reused;" in out
     assert len(list((tmp_path / "tasks").glob("*.json"))) == COMPARISON_TASKS
     _same_csvs(tmp_path, comparison_ref, COMPARISON_CSVS)
 
