@@ -237,8 +237,19 @@ def _interrupt_run(args: list[str], out: Path) -> subprocess.CompletedProcess:
             break
         time.sleep(0.05)
     time.sleep(0.3)
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=120)
+    # A signal that lands while numba compiles (a clean clone's cold cache) is swallowed
+    # by the compiler, as a second Ctrl-C would not be: press it again until it stops.
+    stdout = stderr = ""
+    for _ in range(60):
+        proc.send_signal(signal.SIGINT)
+        try:
+            stdout, stderr = proc.communicate(timeout=2.0)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    else:
+        proc.kill()
+        stdout, stderr = proc.communicate()
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
