@@ -256,6 +256,15 @@ def _interrupt_run(args: list[str], out: Path) -> subprocess.CompletedProcess:
 @pytest.mark.slow  # a new interpreter, and a plan long enough to interrupt (~5 s)
 def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp_path):
     out = tmp_path / "interrupted"
+    # Warm numba's cache first: on a clean clone's cold cache the compiler swallowed the
+    # signals of the whole run (a known rough edge, noted in the CHANGELOG's Unreleased).
+    warm = ["--algorithm", "pso", "--particles", "4", "--iterations", "1", "--no-figures"]
+    subprocess.run(
+        [sys.executable, "-m", "auvfleet", "run", str(scen), *warm, "--out", str(tmp_path / "w")],
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+        capture_output=True,
+        timeout=600,
+    )
     budget = ["--algorithm", "pso", "--particles", "400", "--iterations", "2000"]
     res = _interrupt_run([str(scen), *budget], out)
     assert res.returncode == 130, res.stderr
