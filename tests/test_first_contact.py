@@ -230,6 +230,10 @@ def _interrupt_run(args: list[str], out: Path) -> subprocess.CompletedProcess:
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        # A test run started in the background inherits SIGINT ignored (POSIX, without job
+        # control), and Python then keeps it ignored: give the command the default a
+        # user's terminal gives it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while not (out / "environment.json").exists() and time.monotonic() < deadline:
@@ -237,34 +241,14 @@ def _interrupt_run(args: list[str], out: Path) -> subprocess.CompletedProcess:
             break
         time.sleep(0.05)
     time.sleep(0.3)
-    # A signal that lands while numba compiles (a clean clone's cold cache) is swallowed
-    # by the compiler, as a second Ctrl-C would not be: press it again until it stops.
-    stdout = stderr = ""
-    for _ in range(60):
-        proc.send_signal(signal.SIGINT)
-        try:
-            stdout, stderr = proc.communicate(timeout=2.0)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
-        proc.kill()
-        stdout, stderr = proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
 @pytest.mark.slow  # a new interpreter, and a plan long enough to interrupt (~5 s)
 def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp_path):
     out = tmp_path / "interrupted"
-    # Warm numba's cache first: on a clean clone's cold cache the compiler swallowed the
-    # signals of the whole run (a known rough edge, noted in the CHANGELOG's Unreleased).
-    warm = ["--algorithm", "pso", "--particles", "4", "--iterations", "1", "--no-figures"]
-    subprocess.run(
-        [sys.executable, "-m", "auvfleet", "run", str(scen), *warm, "--out", str(tmp_path / "w")],
-        env={**os.environ, "PYTHONPATH": str(SRC)},
-        capture_output=True,
-        timeout=600,
-    )
     budget = ["--algorithm", "pso", "--particles", "400", "--iterations", "2000"]
     res = _interrupt_run([str(scen), *budget], out)
     assert res.returncode == 130, res.stderr
