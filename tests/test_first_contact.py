@@ -253,7 +253,8 @@ def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp
     res = _interrupt_run([str(scen), *budget], out)
     assert res.returncode == 130, res.stderr
     assert "Traceback" not in res.stderr and "KeyboardInterrupt" not in res.stderr
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln != COMPILING]
+    # "interrupted" starts on a line of its own (a blank one ends a progress line).
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln and ln != COMPILING]
     assert lines == ["interrupted"]
     assert not out.exists()  # made by this run, removed with its partial files
 
