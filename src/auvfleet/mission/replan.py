@@ -109,10 +109,7 @@ def predicted_conflicts(env, t, points, name: str, forecast: PredictedObstacles)
         return 0
     times = np.concatenate([[0.0], forecast.times])
     centres = np.concatenate([forecast.observed[None], forecast.centres])[:, seen]
-    names = tuple(
-        forecast.names[j] if j < len(forecast.names) else f"moving-{j + 1}"
-        for j in np.flatnonzero(seen)
-    )
+    names = tuple(forecast.name(j) for j in np.flatnonzero(seen))
     tracks = ObstacleTracks(times, centres, forecast.radii[seen] + forecast.margin, names)
     inside = np.asarray(t) <= forecast.horizon
     report = validate_trajectories(

@@ -590,13 +590,11 @@ def _route_conflict(
     tau = forecast.times[forecast.times <= within]
     arc = np.minimum(arc0 + speed * tau, route.length)
     pts = np.stack([np.interp(arc, route.arc, route.points[:, c]) for c in range(3)], -1)
-    centre, reach = forecast.at(tau)  # (K, N, 3), (K, N)
-    gap = np.linalg.norm(pts[:, None] - centre, axis=-1) - reach
-    gap = np.nan_to_num(gap, nan=np.inf).min(axis=0)  # per obstacle
+    gap = forecast.gaps_each(pts, tau).min(axis=0)  # per obstacle
     j = int(np.argmin(gap)) if gap.size else -1
     if j < 0 or gap[j] >= 0.0:
         return None
-    return forecast.names[j] if j < len(forecast.names) else f"moving-{j + 1}"
+    return forecast.name(j)
 
 
 def _length(points: np.ndarray) -> float:

@@ -83,6 +83,17 @@ class PredictedObstacles:
         centre = np.where(beyond[..., None, None], np.nan, centre)
         return centre, self.radii + np.nan_to_num(sigma, nan=0.0)
 
+    def name(self, j: int) -> str:
+        """Obstacle ``j``'s name (``moving-<j+1>`` when the forecast has none)."""
+        return self.names[j] if j < len(self.names) else f"moving-{j + 1}"
+
+    def gaps_each(self, points: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """(..., N) distance of each of ``points`` (..., 3) to each predicted obstacle's
+        surface less σ at its time ``t`` (...) [s], in m; inf where nothing is predicted."""
+        centre, reach = self.at(t)  # (..., N, 3), (..., N)
+        d = np.linalg.norm(np.asarray(points)[..., None, :] - centre, axis=-1) - reach
+        return np.nan_to_num(d, nan=np.inf)
+
     def gaps(self, paths: np.ndarray, t_node: np.ndarray) -> np.ndarray:
         """(P, M, S) least distance of each sample to a predicted obstacle's surface less
         σ at the sample's time [m]; inf where nothing is predicted.
@@ -91,9 +102,7 @@ class PredictedObstacles:
         """
         if self.radii.size == 0:
             return np.full(paths.shape[:-1], np.inf)
-        centre, reach = self.at(t_node)  # (P, M, S, N, 3), (P, M, S, N)
-        d = np.linalg.norm(paths[..., None, :] - centre, axis=-1) - reach
-        return np.nan_to_num(d, nan=np.inf).min(axis=-1)
+        return self.gaps_each(paths, t_node).min(axis=-1)
 
     def scores(self, paths: np.ndarray, t_node: np.ndarray):
         """Per AUV (P, M): violating samples, their summed shortfall [m], the threat (φ of
@@ -149,10 +158,7 @@ class PredictedObstacles:
         predicted = self.centres[k, np.arange(N)]
         corrected = self.alpha * predicted + (1.0 - self.alpha) * self.observed
         grown = self.radii + self.spread[k, np.arange(N)] + self.margin
-        names = tuple(
-            (self.names[j] if j < len(self.names) else f"moving-{j + 1}")
-            for j in np.flatnonzero(keep)
-        )
+        names = tuple(self.name(j) for j in np.flatnonzero(keep))
         return names, corrected[keep, :2], grown[keep]
 
     def detour_knots(
