@@ -37,8 +37,7 @@ from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
 from auvfleet.planning.channels import DEFAULT_WEIGHTS
 from auvfleet.planning.moving import PredictedObstacles
-from auvfleet.planning.optimizers import optimizer_parameters
-from auvfleet.planning.plan import PlanResult, resolve_params, scenario_envelopes
+from auvfleet.planning.plan import PlanResult, full_params, scenario_envelopes
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
 
@@ -235,7 +234,7 @@ def run_mission(
     # the channel-score weights each AUV's re-plans adapt.
     predictive = ms.replan_prediction and len(dyn) > 0
     forecast_steps = max(1, round(ms.replan_horizon / dt))
-    replan_params = {**optimizer_parameters(algorithm), **resolve_params(scenario, algorithm, {})}
+    replan_params = full_params(scenario, algorithm, {})
     adapts = replan_params.get("seeding") == "channels" and "eta" in replan_params
     channel_weights = [DEFAULT_WEIGHTS] * M
     predicted_replans = np.zeros(M, dtype=np.int64)

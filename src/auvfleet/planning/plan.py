@@ -205,6 +205,11 @@ def _pair_terms_by_auv(s: FleetSettings, paths: np.ndarray, t_node: np.ndarray):
     return sep, com, closest, hard
 
 
+def full_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """Every parameter of the optimizer: its defaults, then :func:`resolve_params`'s."""
+    return {**optimizer_parameters(algorithm), **resolve_params(scenario, algorithm, overrides)}
+
+
 def scenario_envelopes(scenario: Scenario) -> list[Envelope]:
     """Every AUV's flight envelope: altitude band with the scenario's tolerance, turning
     radius and climb at cruise speed."""

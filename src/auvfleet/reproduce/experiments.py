@@ -310,10 +310,11 @@ class InitExperiment(Experiment):
     def draw(self, setup, out, section):
         from auvfleet.planning.init_quality import initial_populations
         from auvfleet.planning.optimizers.seeding import injected_count
+        from auvfleet.planning.plan import full_params
         from auvfleet.planning.problem import problem_from_scenario
         from auvfleet.viz.init_figures import plot_init_scatter
 
-        from .tasks import _scene, full_params
+        from .tasks import _scene
 
         scene = _scene(setup.loaded)
         problem = problem_from_scenario(setup.loaded.scenario, scene.env)

@@ -236,6 +236,8 @@ def _run_init(spec: TaskSpec, scene: _WorkerScene) -> dict[str, Any]:
     from auvfleet.planning.init_quality import METHODS, initial_populations, quality_measures
 
     problem = _init_problem(scene)
+    from auvfleet.planning.plan import full_params
+
     params = full_params(scene.loaded.scenario, spec.algorithm, dict(spec.params))
     pops = initial_populations(
         problem,
@@ -261,14 +263,6 @@ def _init_problem(scene: _WorkerScene):
 
         scene.problem = problem_from_scenario(scene.loaded.scenario, scene.env)
     return scene.problem
-
-
-def full_params(scenario, algorithm: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """Every parameter of the optimizer: its defaults, the scenario's, the overrides."""
-    from auvfleet.planning.optimizers import optimizer_parameters
-    from auvfleet.planning.plan import resolve_params
-
-    return {**optimizer_parameters(algorithm), **resolve_params(scenario, algorithm, overrides)}
 
 
 def _plain(value: Any) -> Any:
