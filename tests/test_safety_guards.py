@@ -17,37 +17,12 @@ from auvfleet.planning.objectives import FleetSettings, evaluate_reference
 from auvfleet.planning.optimizers import PSO
 from auvfleet.planning.problem import FleetPathProblem
 from auvfleet.scenario.load import parse_scenario
+from test_dwa_margins import SCENE
 from test_planning_objectives import make_env, settings
 
-FLAT = """
-name = "flat"
-[domain]
-x = [0.0, 120.0]
-y = [0.0, 80.0]
-z = [0.0, 50.0]
-[terrain]
-resolution = 2.0
-[terrain.procedural]
-amplitude = 0.0
-scale = 10.0
-offset = 2.0
-noise_std = 0.0
-noise_length = 4.0
-roughness_std = 0.0
-[current]
-mode = "frozen"
-duration = 100.0
-snapshot_dt = 10.0
-grid = 32
-margin = 10.0
-[[current.layers]]
-z = 25.0
-background = [0.0, 0.0]
-[[auvs]]
-name = "a"
-start = [10.0, 40.0, 25.0]
-goal = [110.0, 40.0, 25.0]
-"""
+# The flat open-water box of the DWA margin tests, with the AUV starting farther west.
+FLAT = SCENE.replace("start = [40.0, 40.0, 25.0]", "start = [10.0, 40.0, 25.0]")
+assert FLAT != SCENE
 
 WALL = """
 [[cuboids]]
