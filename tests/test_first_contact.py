@@ -259,6 +259,34 @@ def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp
     assert not out.exists()  # made by this run, removed with its partial files
 
 
+def test_ctrl_c_inside_the_jit_compiler_is_still_one_line_and_130(monkeypatch, capsys, tmp_path):
+    """The CI failure of 2026-12-16: SIGINT landed in llvmlite's ctypes callback while
+    numba compiled a kernel. Python printed "Exception ignored ... KeyboardInterrupt" and
+    numba then raised an unrelated RuntimeError, so the command ended with a traceback and
+    exit 1. Here the same sequence, made deterministic: a signal raised inside a ctypes
+    callback, then the RuntimeError a half-compiled kernel gives."""
+    import ctypes
+
+    import auvfleet.cli as cli
+
+    def interrupted_while_compiling(args):
+        callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
+        callback()  # the KeyboardInterrupt is raised here, and cannot leave the callback
+        raise RuntimeError("no compiled object yet for <Library '_cubic_pieces'>")
+
+    monkeypatch.setattr(cli, "_cmd_env", interrupted_while_compiling)
+    # A suite started in the background inherits SIGINT ignored: give it a terminal's.
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = cli.main(["env", "--out", str(tmp_path / "env")])
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+    err = capsys.readouterr().err
+    assert code == 130
+    assert err.split() == ["interrupted"], err
+
+
 # --- the numba compilation note -----------------------------------------------------------
 
 

@@ -20,6 +20,7 @@ from auvfleet.cli_help import (
     param_epilog,
     scenario_help,
 )
+from auvfleet.cli_interrupt import CtrlC
 from auvfleet.cli_output import DEFAULT_FOLDERS, OutputFolder, OutputFolderError
 from auvfleet.scenario.load import (
     BUILTIN_SCENARIOS,
@@ -1156,8 +1157,15 @@ def main(argv: list[str] | None = None) -> int:
             },
         )
     status, code = "failed", EXIT_BAD_INPUT
+    ctrl_c = CtrlC()
     try:
-        code = handlers[args.command](args)
+        try:
+            with ctrl_c:
+                code = handlers[args.command](args)
+        except Exception:
+            if ctrl_c.received:  # an error the interruption caused (cli_interrupt)
+                raise KeyboardInterrupt from None
+            raise
         status = {EXIT_OK: "ok", EXIT_NOT_SUCCESS: "not-success"}.get(code, "failed")
         return code
     except ScenarioError as exc:
