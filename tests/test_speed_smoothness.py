@@ -3,11 +3,13 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
 from auvfleet.mission.simulate import run_mission
-from test_mission import auv, build, open_water, straight_plan
+from test_mission import PlannedPath, auv, build, open_water, straight_plan
 
 
 @pytest.mark.parametrize("background", [(0.0, 0.0), (0.0, 0.4)])
@@ -25,3 +27,38 @@ def test_speed_holds_the_cruise_speed_on_open_water(background):
     assert changes <= 4
     assert under_way.max() <= cruise + 1e-9
     assert np.median(under_way) == pytest.approx(cruise)
+
+
+def _profile_plan(scenario, start_x: float, end_x: float, slope: float, samples: int = 400):
+    """Level, then up at ``slope`` (Δz/Δx) from ``start_x`` to ``end_x`` [m], then level."""
+    a = scenario.auvs[0]
+    s, g = np.array(a.start), np.array(a.goal)
+    x = np.linspace(s[0], g[0], samples)
+    z = s[2] + slope * (np.clip(x, start_x, end_x) - start_x)
+    points = np.stack([x, np.full_like(x, s[1]), z], axis=-1)
+    arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    return SimpleNamespace(paths=[PlannedPath(a.name, points[1:-1:20], points, arc / a.speed)])
+
+
+def test_speed_holds_on_a_steep_climb_past_every_local_goal():
+    """A climb a little steeper (0.4) than the vehicle follows at cruise (w_max/V = 0.33).
+
+    The reference speed of the energy term was w_max·Δh/Δz to the local goal alone. The
+    vehicle lags the path's depth on such a stretch, and Δh shrinks as it nears each
+    segmentation point: it slowed to 1.0 m/s before every one and sped up after it (10
+    changes of speed in 60 m). It now counts the reach beyond a goal the path goes on from,
+    and keeps its speed with a bounded lag."""
+    scenario, env = build(open_water(auv("a", (10.0, 40.0, 12.0), (110.0, 40.0, 36.0))))
+    result = run_mission(scenario, env, _profile_plan(scenario, 30.0, 90.0, 0.4), seed=0)
+    assert result.reached == {"a": True}
+    cruise = scenario.auvs[0].speed
+    active = result.trace.active[:, 0]
+    v = result.trace.speeds[active, 0]
+    far = np.linalg.norm(result.trace.positions[active, 0] - scenario.auvs[0].goal, axis=1)
+    # After accelerating from rest, before the approach to the last local goal (where it
+    # slows to arrive).
+    under_way = v[8:][far[8:] > 2.0 * scenario.mission.segment_spacing]
+    changes = int((np.abs(np.diff(under_way)) > 1e-9).sum())
+    assert changes <= 2
+    assert under_way.min() >= cruise - 1e-9
+    assert result.metrics["max_deviation"] < 4.0

@@ -137,6 +137,7 @@ def best_candidate(
     admissible,  # (C,) bool
     collab,  # (C,) collaborative cost (used when collab_weight > 0)
     goal,  # (3,)
+    aim,  # (3,) the point the heading term steers towards (the goal, or the next one)
     yaw_rate0,
     weights,  # (4,) goal, obstacle, smoothness, energy
     floors,  # (5,) least span of each term's min–max normalisation (collab last)
@@ -170,10 +171,10 @@ def best_candidate(
     hi = np.full(5, -np.inf)
     cut = 1.0 / (d_infl + eps)
     for c in range(n_c):
+        bearing = math.atan2(aim[1] - end[c, 1], aim[0] - end[c, 0])
         gx = goal[0] - end[c, 0]
         gy = goal[1] - end[c, 1]
         gz = goal[2] - end[c, 2]
-        bearing = math.atan2(gy, gx)
         err = (head_end[c] - bearing) % (2.0 * math.pi)
         err = min(err, 2.0 * math.pi - err)
         left = max(math.sqrt(gx * gx + gy * gy + gz * gz), d_floor)

@@ -412,6 +412,9 @@ def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, th
     return ok, band
 
 
+AIM_BEYOND = 0.25
+
+
 def dwa_step(
     env,
     t: float,
@@ -426,6 +429,7 @@ def dwa_step(
     dt: float,
     progress: float,
     density_ratio: float = 0.0,
+    beyond=None,
 ) -> Decision:
     """One decision of the improved DWA.
 
@@ -449,6 +453,9 @@ def dwa_step(
         Mission progress in [0, 1] (share of the global path covered).
     density_ratio : float
         ρ_obs/ρ_max at the vehicle, in [0, 1].
+    beyond : array_like, shape (3,), optional
+        The next local goal [m], when ``goal`` is one the vehicle passes on its way rather
+        than one it stops at (the last, or a waiting AUV's start).
 
     Returns
     -------
@@ -483,9 +490,21 @@ def dwa_step(
     to_goal = goal - state.position
     dz = abs(float(to_goal[2]))
     dh = math.hypot(float(to_goal[0]), float(to_goal[1]))
+    reach = max(limits.max_speed * steps * dt, 1e-9)
+    # A goal the vehicle passes on its way: the path goes on beyond it, so the climb can
+    # go on over the horizon's reach past it, and the heading term steers towards the next
+    # goal. Measured on this goal alone, Δh shrank as the vehicle neared each segmentation
+    # point and it slowed before every one (to 1.0–1.25 m/s) and sped up after it; and a
+    # rollout ending next to the goal read a small lateral offset as a large heading error.
+    passing = beyond is not None
+    aim = goal
+    if passing:
+        on = np.asarray(beyond, dtype=np.float64) - goal
+        aim = goal + on * min(1.0, AIM_BEYOND * reach / max(float(_norm(on)), 1e-9))
     v_ref = float(limits.cruise_speed)
     if dz > 1e-9:
-        v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * dh / dz))
+        run = dh + reach if passing else dh
+        v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * run / dz))
     theta = cfg.theta_safe * (1.0 + density_ratio)
     coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
     # What the vehicle would choose if the moving obstacles were not there: the candidate
@@ -508,7 +527,6 @@ def dwa_step(
 
     P = r.positions
     u = r.controls
-    reach = max(limits.max_speed * steps * dt, 1e-9)
     # Physical scales of the terms (floors of their spans): a quarter turn off the goal,
     # the cost of coming from d_infl to δ_min of an obstacle, the largest change of yaw
     # rate in one step, and a 50 % speed error held over the horizon.
@@ -536,16 +554,25 @@ def dwa_step(
     #   charge every turn the route needs;
     # - energy: ∫ k1 (v − V)² + k2 ω² dt — ∫ k1 v² alone rewards stopping;
     # - collaborative (neighbours in the trigger band): Σ 1/d² + ‖v_i − v_j‖ / v_max.
+    # The goal term reads each rollout where it is judged: at its end, or — for a goal to
+    # stop at — where it comes closest to it. Read at the end, every rollout that moved
+    # went past a goal nearer than the least speed's reach and saw it behind: a vehicle
+    # at rest 2.7 m from its last goal chose to stay at rest, for good.
+    k_goal = np.full(P.shape[0], steps - 1)
+    if not passing:
+        k_goal = np.argmin(_norm(P - goal), axis=1)
+    rows = np.arange(P.shape[0])
     score = functools.partial(
         best_candidate,
-        np.ascontiguousarray(P[:, -1]),
-        np.ascontiguousarray(r.headings[:, -1]),
+        np.ascontiguousarray(P[rows, k_goal]),
+        np.ascontiguousarray(r.headings[rows, k_goal]),
         u,
         slack.d_min,
     )
     rest = (
         collab,
         goal,
+        aim,
         float(state.yaw_rate),
         weights,
         floors,

@@ -102,6 +102,13 @@ class _Route:
     def local_goal(self) -> np.ndarray:
         return self.points[self.seg_idx[self.segment]]
 
+    @property
+    def next_goal(self) -> np.ndarray | None:
+        """The local goal after this one (None while pursuing the last)."""
+        if self.segment >= len(self.seg_idx) - 1:
+            return None
+        return self.points[self.seg_idx[self.segment + 1]]
+
 
 def _route(env, points, t, scenario: Scenario) -> _Route:
     m = scenario.mission
@@ -307,6 +314,7 @@ def run_mission(
                 dt=dt,
                 progress=best_arc[m] / max(route.length, 1e-9),
                 density_ratio=min(max(rho[m], 0.0), 1.0),
+                beyond=None if waiting else route.next_goal,
             )
             if decision.recovery:
                 recoveries[m] += 1
