@@ -5,7 +5,8 @@ experiment of the paper's §6 into a sweep of independent tasks
 (:mod:`~auvfleet.reproduce.tasks`), stores each finished task as its own file
 (:mod:`~auvfleet.reproduce.store`), runs the missing ones in worker processes or on a Dask
 cluster (:mod:`~auvfleet.reproduce.engine`), and writes tables as CSV, figures and a
-report (:mod:`~auvfleet.reproduce.experiments`, :mod:`~auvfleet.reproduce.report`).
+report (:mod:`~auvfleet.reproduce.experiments`, :mod:`~auvfleet.reproduce.figures`,
+:mod:`~auvfleet.reproduce.report`).
 The reliability campaign's missions on random scenes run through the same store and
 engine (:mod:`~auvfleet.reproduce.campaign`).
 """

@@ -59,7 +59,7 @@ class Section:
     findings: list[str] = field(default_factory=list)
     headline: tuple[int, ...] = (0,)  # the findings the report's summary repeats
     problems: list[str] = field(default_factory=list)
-    data: dict[str, Any] = field(default_factory=dict)  # what draw() needs of summarise()
+    data: dict[str, Any] = field(default_factory=dict)  # what the figures need of summarise()
 
 
 def _cell(value: Any) -> Any:
