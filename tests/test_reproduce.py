@@ -215,6 +215,32 @@ def test_convergence_bands_are_best_so_far(swept):
             assert np.all(np.array(lo) <= np.array(med)) and np.all(np.array(med) <= hi)
 
 
+def test_tables_are_made_without_matplotlib(swept, scenario_file, tmp_path):
+    """The tables are apart from the drawing: on the stored tasks, ``--no-figures`` makes
+    every planning experiment's tables and report with matplotlib unimportable, and the
+    same CSV byte for byte."""
+    out = tmp_path / "out"
+    shutil.copytree(swept / "tasks", out / "tasks")
+    options = ["--seeds", str(SEEDS), *BUDGET, "--workers", "1", "--no-figures", "--out", str(out)]
+    argv = [["reproduce", name, str(scenario_file), *options] for name in PLANNING_EXPERIMENTS]
+    script = (
+        "import sys\n"
+        "sys.modules['matplotlib'] = None  # any import of it raises ImportError\n"
+        "from auvfleet.cli import main\n"
+        f"sys.exit(max(main(a) for a in {argv!r}))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "(0 computed now" in (out / "report.md").read_text("utf-8")
+    csvs = sorted(p.name for p in swept.glob("*.csv"))
+    assert csvs == sorted(p.name for p in out.glob("*.csv"))
+    for name in csvs:
+        assert (out / name).read_bytes() == (swept / name).read_bytes(), name
+
+
 @pytest.mark.slow
 def test_dynamic_missions_never_count_a_collision_as_success(reproduced):
     out, _, _ = reproduced
