@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from auvfleet.cli_jit import COMPILING, announce_compilation
-from auvfleet.cli_output import DEFAULT_FOLDERS, MANIFEST
+from auvfleet.cli.jit import COMPILING, announce_compilation
+from auvfleet.cli.output import DEFAULT_FOLDERS, MANIFEST
 from auvfleet.planning.optimizers import available, optimizer_parameters, parameter_ranges
 from auvfleet.scenario.load import BUILTIN_SCENARIOS
 
@@ -133,9 +133,9 @@ def test_algorithm_name_in_any_case_plans_with_that_algorithm(cli, scen, tmp_pat
 
 
 def test_each_command_has_its_own_default_folder():
-    from auvfleet.cli import _parser
+    from auvfleet.cli.parser import build_parser
 
-    parser = _parser()
+    parser = build_parser()
     defaults = {cmd: parser.parse_args([cmd]).out for cmd in DEFAULT_FOLDERS}
     assert defaults == {
         "env": "auvfleet-env",
@@ -267,18 +267,18 @@ def test_ctrl_c_inside_the_jit_compiler_is_still_one_line_and_130(monkeypatch, c
     callback, then the RuntimeError a half-compiled kernel gives."""
     import ctypes
 
-    import auvfleet.cli as cli
+    import auvfleet.cli.entry as entry
 
     def interrupted_while_compiling(args):
         callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
         callback()  # the KeyboardInterrupt is raised here, and cannot leave the callback
         raise RuntimeError("no compiled object yet for <Library '_cubic_pieces'>")
 
-    monkeypatch.setattr(cli, "_cmd_env", interrupted_while_compiling)
+    monkeypatch.setattr(entry, "cmd_env", interrupted_while_compiling)
     # A suite started in the background inherits SIGINT ignored: give it a terminal's.
     inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        code = cli.main(["env", "--out", str(tmp_path / "env")])
+        code = entry.main(["env", "--out", str(tmp_path / "env")])
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
     finally:
         signal.signal(signal.SIGINT, inherited)
@@ -294,7 +294,7 @@ def test_the_first_compilation_is_announced_once(capsys, monkeypatch):
     """numba signals a real compilation (not a cache load): one line, at the first."""
     import numba
 
-    import auvfleet.cli_jit as cli_jit
+    import auvfleet.cli.jit as cli_jit
 
     monkeypatch.setattr(cli_jit, "_said", False)  # as in a new process
     announce_compilation()
@@ -332,7 +332,7 @@ def test_a_cold_cache_says_it_is_compiling_and_a_warm_one_does_not(scen, tmp_pat
 def test_energy_carries_its_unit_in_result_json_and_on_the_console(tmp_path, capsys):
     from dataclasses import replace
 
-    from auvfleet.cli import _print_mission_summary
+    from auvfleet.cli.run import _print_mission_summary
     from auvfleet.io.mission_export import write_result_json
     from auvfleet.planning.objectives import ENERGY_UNIT
     from test_mission_export import _plan_doc, synthetic_result

@@ -427,14 +427,14 @@ def test_an_obstacle_too_small_to_see_also_gets_a_marker_where_the_csv_puts_it(m
 
 
 def test_a_viewer_that_fails_does_not_change_the_runs_outcome(tmp_path, monkeypatch, capsys):
-    from auvfleet import cli
+    from auvfleet.cli.export import write_viewer
     from auvfleet.viz import mission_html
 
     def broken(folder, out=None):
         raise RuntimeError("no room on the device")
 
     monkeypatch.setattr(mission_html, "view_folder", broken)
-    assert cli._write_viewer(tmp_path) == []  # nothing written, nothing raised
+    assert write_viewer(tmp_path) == []  # nothing written, nothing raised
     err = capsys.readouterr().err
     assert err == "note: mission.html not written: no room on the device\n"
 

@@ -1,77 +1,23 @@
 """``auvfleet pareto`` and ``auvfleet run --plan``: the command-line side of issue 16.
 
-Kept apart from :mod:`auvfleet.cli` (which adds the subparser and calls in here).
+Their options are in :mod:`auvfleet.cli.parser`.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from auvfleet.cli.output import out_dir
+from auvfleet.cli.status import EXIT_NOT_SUCCESS, EXIT_OK, UsageError
 from auvfleet.scenario.load import load_scenario
 
-__all__ = ["add_pareto_parser", "cmd_pareto", "plan_from_file"]
+__all__ = ["cmd_pareto", "plan_from_file"]
 
 
-def add_pareto_parser(sub, add_scenario_argument, seed_type, positive_int, default_out) -> None:
-    """The ``pareto`` subparser (its options checked by :func:`cmd_pareto`)."""
-    p = sub.add_parser(
-        "pareto",
-        help="plan the fleet as a Pareto front of length, energy and risk; pick a plan",
-        description="Write DIR/pareto.json, pareto.csv, pareto.png and plans/<k>/plan.json "
-        "for every point of the front; with --pick, also DIR/plan.json of the picked point "
-        "(fly it with `auvfleet run --plan DIR/plan.json`).",
-    )
-    add_scenario_argument(p)
-    p.add_argument(
-        "--algorithm",
-        default="mo-imopso",
-        metavar="NAME",
-        help="mo-imopso (default), nsga2 or mopso-cd (pymoo)",
-    )
-    p.add_argument("--seed", type=seed_type, default=0, help="seed of the planner (default 0)")
-    p.add_argument(
-        "--objectives",
-        default="length,energy,risk",
-        metavar="NAMES",
-        help="comma-separated objectives (default length,energy,risk; also smoothness, "
-        "threat, separation, arrival)",
-    )
-    p.add_argument("--out", default=default_out, metavar="DIR", help="output directory")
-    p.add_argument(
-        "--pick",
-        default=None,
-        metavar="RULE",
-        help="also write DIR/plan.json of one point: knee, weighted, min-length, "
-        "min-energy, min-risk (min-<objective>)",
-    )
-    p.add_argument(
-        "--particles", type=positive_int, default=None, help="population size (default: scenario)"
-    )
-    p.add_argument(
-        "--iterations", type=positive_int, default=None, help="iterations (default: scenario)"
-    )
-    p.add_argument(
-        "--seeding",
-        default=None,
-        metavar="START",
-        help="initial population: channels (IMOPSO's; mo-imopso's default) or uniform "
-        "(the pymoo planners' default)",
-    )
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a planner parameter, e.g. --param archive_size=50 (repeatable)",
-    )
-    p.add_argument("--no-figures", action="store_true", help="write the data files only")
-
-
-def _choice(args, scenario, usage_error):
+def _choice(args, scenario):
     """Algorithm, objectives and parameters of ``args``, checked before any output."""
     from auvfleet.planning.front import pick_rules, resolve_mo_params
     from auvfleet.planning.multiobjective import parse_objectives
@@ -79,16 +25,16 @@ def _choice(args, scenario, usage_error):
 
     algorithm = args.algorithm
     if algorithm not in mo_available():
-        raise usage_error(
+        raise UsageError(
             f"--algorithm: unknown multi-objective planner {algorithm!r} "
             f"(available: {', '.join(mo_available())})"
         )
     try:
         objectives = parse_objectives(args.objectives)
     except ValueError as exc:
-        raise usage_error(f"--{exc}") from None
+        raise UsageError(f"--{exc}") from None
     if args.pick is not None and args.pick not in pick_rules(objectives):
-        raise usage_error(
+        raise UsageError(
             f"--pick: unknown rule {args.pick!r} for objectives {','.join(objectives)} "
             f"(rules: {', '.join(pick_rules(objectives))})"
         )
@@ -98,10 +44,10 @@ def _choice(args, scenario, usage_error):
         key, sep, value = item.partition("=")
         key = key.strip().removeprefix(f"{algorithm}.")
         if not sep or key not in known:
-            raise usage_error(
+            raise UsageError(
                 f"--param: expected KEY=VALUE with KEY one of {', '.join(known)}, got {item!r}"
             )
-        params[key] = _typed(key, value.strip(), known[key], usage_error)
+        params[key] = _typed(key, value.strip(), known[key])
     for key in ("particles", "iterations", "seeding"):
         if getattr(args, key) is not None:
             params[key] = getattr(args, key)
@@ -109,11 +55,11 @@ def _choice(args, scenario, usage_error):
         resolved = resolve_mo_params(scenario, algorithm, params)
         get_mo_optimizer(algorithm, **resolved)
     except ValueError as exc:
-        raise usage_error(f"{algorithm}: {exc}") from None
+        raise UsageError(f"{algorithm}: {exc}") from None
     return algorithm, objectives, params
 
 
-def _typed(key: str, text: str, default, usage_error):
+def _typed(key: str, text: str, default):
     try:
         if isinstance(default, bool):
             if text.lower() not in ("true", "false"):
@@ -125,11 +71,11 @@ def _typed(key: str, text: str, default, usage_error):
             return float(text)
     except ValueError:
         kind = type(default).__name__
-        raise usage_error(f"--param {key}: expected a {kind}, got {text!r}") from None
+        raise UsageError(f"--param {key}: expected a {kind}, got {text!r}") from None
     return text
 
 
-def cmd_pareto(args, usage_error, out_dir) -> int:
+def cmd_pareto(args) -> int:
     """Run ``auvfleet pareto``; returns the exit status (0, or 3 when no point of the
     front passes the validator)."""
     from auvfleet.environment.build import build_loaded
@@ -138,8 +84,8 @@ def cmd_pareto(args, usage_error, out_dir) -> int:
 
     loaded = load_scenario(args.scenario)
     scenario = loaded.scenario
-    algorithm, objectives, params = _choice(args, scenario, usage_error)
-    out = out_dir(args.out)
+    algorithm, objectives, params = _choice(args, scenario)
+    out = out_dir(args.out, args)
     env = build_loaded(loaded)
     result = pareto_fleet(
         scenario, env, algorithm=algorithm, seed=args.seed, objectives=objectives, params=params
@@ -163,8 +109,8 @@ def cmd_pareto(args, usage_error, out_dir) -> int:
     _print_summary(result, args.pick, written)
     if not result.feasible.any():
         print("no point of the front passes the validator", file=sys.stderr)
-        return 3
-    return 0
+        return EXIT_NOT_SUCCESS
+    return EXIT_OK
 
 
 def _print_summary(result, pick, written) -> None:
@@ -190,7 +136,7 @@ def _print_summary(result, pick, written) -> None:
         print(f"wrote          {Path(written[0]).parent / 'plans'}/<k>/plan.json ({n} plans)")
 
 
-def plan_from_file(args, loaded, env, usage_error):
+def plan_from_file(args, loaded, env):
     """The :class:`~auvfleet.planning.plan.PlanResult` of ``--plan FILE`` for the scenario,
     re-scored and judged by the validator, and its document's algorithm name."""
     from auvfleet.io.plan_import import PlanFileError, plan_decision_vector, read_plan_document
@@ -204,7 +150,7 @@ def plan_from_file(args, loaded, env, usage_error):
         doc = read_plan_document(args.plan)
         x = plan_decision_vector(doc, args.plan, scenario, problem)
     except PlanFileError as exc:
-        raise usage_error(str(exc)) from None
+        raise UsageError(str(exc)) from None
     history = doc.get("history") or {}
     opt = OptimizeResult(
         x=x,
@@ -236,13 +182,3 @@ def plan_from_file(args, loaded, env, usage_error):
     )
     opt.fun = float(plan.metrics["total_fitness"])
     return plan
-
-
-def add_plan_file_option(run: argparse.ArgumentParser) -> None:
-    """``auvfleet run --plan FILE``."""
-    run.add_argument(
-        "--plan",
-        default=None,
-        metavar="FILE",
-        help="fly this plan.json (from plan or pareto) instead of planning",
-    )

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import textwrap
 
-from auvfleet.cli_output import DEFAULT_FOLDERS
+from auvfleet.cli.output import DEFAULT_FOLDERS
 
 __all__ = [
     "DEFAULT_REPRODUCE_OUT",

@@ -39,6 +39,8 @@ from pathlib import Path
 from typing import Any
 
 from auvfleet._atomic import write_text_atomic
+from auvfleet.cli.jit import announce_compilation
+from auvfleet.cli.status import UsageError
 
 __all__ = [
     "COMMAND_FILES",
@@ -47,6 +49,7 @@ __all__ = [
     "OutputFolder",
     "OutputFolderError",
     "add_to_manifest",
+    "out_dir",
 ]
 
 MANIFEST = "auvfleet.json"
@@ -191,6 +194,28 @@ def add_to_manifest(folder: Path, written: list[Path]) -> None:
             continue
     doc["files"] = sorted(names)
     write_text_atomic(manifest, json.dumps(doc, indent=1) + "\n")
+
+
+def out_dir(path: str, args=None) -> Path:
+    """The output folder ``path``, made if needed; for a command with a manifest, through
+    ``args.outputs`` (an :class:`OutputFolder`), which removes an earlier run's files and
+    refuses another command's."""
+    folder = getattr(args, "outputs", None)
+    if folder is not None:
+        try:
+            out = folder.open(path)
+        except OutputFolderError as exc:
+            raise UsageError(str(exc)) from None
+        announce_compilation()  # the input is checked; the work (and numba) starts
+        return out
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out: cannot create directory {path!r}: {exc.strerror}") from None
+    if not out.is_dir():
+        raise UsageError(f"--out: {path!r} is not a directory")
+    return out
 
 
 def _clear_previous_run(out: Path, command: str) -> None:
