@@ -86,12 +86,12 @@ import numpy as np
 
 import auvfleet
 from auvfleet.environment.build import build_loaded
+from auvfleet.environment.random_scenes import KINDS, write_random_scenario
 from auvfleet.io.atomic import write_text_atomic
 from auvfleet.planning.optimizers import available, equal_budget_params
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
 from auvfleet.scenario.load import BUILTIN_SCENARIOS, builtin_data_dir, builtin_scenario_text
-from auvfleet.scenario.random_scenes import KINDS, write_random_scenario
 from ompl_peer import PLANNERS, ompl_reference, seed_for
 
 BUILTINS = ("default", "stress", "salish-sea")

@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from auvfleet.environment.build import build_loaded
+from auvfleet.environment.random_scenes import write_random_scenario
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
-from auvfleet.scenario.random_scenes import write_random_scenario
 
 
 def main() -> None:

@@ -36,6 +36,7 @@ import sys
 import time
 from pathlib import Path
 
+from auvfleet.environment.random_scenes import KINDS
 from auvfleet.io.atomic import write_text_atomic
 from auvfleet.reproduce.campaign import (
     COLLISION_KINDS,
@@ -44,7 +45,6 @@ from auvfleet.reproduce.campaign import (
     run_campaign,
 )
 from auvfleet.reproduce.engine import SchedulerError, SweepInterrupted
-from auvfleet.scenario.random_scenes import KINDS
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_SUCCESS, EXIT_INTERRUPTED = 0, 2, 3, 130
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 
 from auvfleet.environment.build import build_loaded
+from auvfleet.environment.random_scenes import SCENARIO_FILE, random_scenario, write_scene
 from auvfleet.scenario.load import load_scenario
-from auvfleet.scenario.random_scenes import SCENARIO_FILE, random_scenario, write_scene
 
 
 def _current_ratio(scene, folder) -> float:

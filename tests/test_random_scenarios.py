@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from auvfleet.environment.build import build_loaded, build_obstacles, build_terrain
-from auvfleet.planning.plan import plan_fleet
-from auvfleet.scenario.load import LoadedScenario, parse_scenario
-from auvfleet.scenario.random_scenes import (
+from auvfleet.environment.random_scenes import (
     KINDS,
     RandomScene,
     RandomSceneError,
     random_scenario,
     write_random_scenario,
 )
+from auvfleet.planning.plan import plan_fleet
+from auvfleet.scenario.load import LoadedScenario, parse_scenario
 from test_cli import auvfleet
 
 SEEDS = range(200)

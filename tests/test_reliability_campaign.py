@@ -24,9 +24,9 @@ from pathlib import Path
 import pytest
 
 from auvfleet.cli import main as auvfleet_main
+from auvfleet.environment.random_scenes import KINDS
 from auvfleet.io.timings import deterministic_digest, without_timings
 from auvfleet.reproduce.campaign import COLLISION_KINDS, campaign_specs, run_campaign
-from auvfleet.scenario.random_scenes import KINDS
 
 ROOT = Path(__file__).parents[1]
 MISSIONS = 20

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from auvfleet.environment._grid import bilinear, bilinear_reference
-from auvfleet.environment.terrain import SeamountShape, Terrain, grid_axis, smoothed_noise
+from auvfleet.environment.terrain import SeamountShape, Terrain, smoothed_noise
+from auvfleet.scenario.terrain_grid import grid_axis
 
 
 @pytest.fixture

@@ -368,7 +368,7 @@ def _option_int(option: str, text: str, what: str) -> int:
 def _cmd_scenario_random(args) -> int:
     import math
 
-    from auvfleet.scenario.random_scenes import RandomSceneError, random_scenario, write_scene
+    from auvfleet.environment.random_scenes import RandomSceneError, random_scenario, write_scene
 
     seed = _option_int("--seed", args.seed, "a non-negative integer")
     auvs = None

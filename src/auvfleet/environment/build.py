@@ -14,8 +14,9 @@ from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 from auvfleet.environment.environment import Environment
 from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObstacles
-from auvfleet.environment.terrain import SeamountShape, Terrain, grid_axis
+from auvfleet.environment.terrain import SeamountShape, Terrain
 from auvfleet.scenario.model import Scenario
+from auvfleet.scenario.terrain_grid import terrain_axes
 
 #: Least spacing of the occupancy grid behind the density field [m].
 DENSITY_RESOLUTION = 2.0
@@ -65,12 +66,6 @@ def build_terrain(scenario: Scenario, heights: np.ndarray | None = None, seed=No
         seamounts=mounts,
         rng=rng,
     )
-
-
-def terrain_axes(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """Node coordinates (x (nx,), y (ny,)) of the terrain grid [m]."""
-    res = scenario.terrain.resolution
-    return grid_axis(*scenario.domain.x, res), grid_axis(*scenario.domain.y, res)
 
 
 def build_obstacles(scenario: Scenario) -> StaticObstacles:

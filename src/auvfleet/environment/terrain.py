@@ -20,15 +20,6 @@ class SeamountShape:
     sigma: tuple[float, float]
 
 
-def grid_axis(lo: float, hi: float, resolution: float) -> np.ndarray:
-    """Node coordinates covering [lo, hi] with a spacing as close to ``resolution`` as fits.
-
-    The end points are always nodes, so the grid covers the domain exactly.
-    """
-    n = max(2, round((hi - lo) / resolution) + 1)
-    return np.linspace(lo, hi, n)
-
-
 def base_wave(x: np.ndarray, y: np.ndarray, amplitude: float, scale: float, offset: float):
     """The deterministic part of H_base of §2.1 [m] at (x, y) [m]."""
     xs = x / scale

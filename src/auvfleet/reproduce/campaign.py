@@ -1,7 +1,7 @@
 """The reliability campaign: random scenes planned, flown and judged, through the task store.
 
 One campaign task is one mission, exactly as ``auvfleet run`` makes it: a random scene
-(:func:`auvfleet.scenario.random_scenes.random_scenario`) written to a temporary folder and
+(:func:`auvfleet.environment.random_scenes.random_scenario`) written to a temporary folder and
 loaded as the CLI loads it, planned with IMOPSO (the scene's own budget, the paper's
 100 particles × 100 iterations, unless the campaign overrides it), and — when the plan is
 feasible — flown by the mission loop, whose executed tracks the independent validator
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from auvfleet.scenario.random_scenes import KINDS as SCENE_KINDS
+from auvfleet.environment.random_scenes import KINDS as SCENE_KINDS
 
 from .engine import Progress, SweepReport, run_sweep
 from .sections import write_csv
@@ -121,7 +121,7 @@ def campaign_specs(
 
 
 def _scene_of(spec: TaskSpec):
-    from auvfleet.scenario.random_scenes import random_scenario
+    from auvfleet.environment.random_scenes import random_scenario
 
     p = dict(spec.params)
     return random_scenario(
@@ -146,13 +146,13 @@ def execute_campaign(spec: TaskSpec) -> tuple[dict[str, Any], float]:
     can be checked byte for byte.
     """
     from auvfleet.environment.build import build_loaded
+    from auvfleet.environment.random_scenes import SCENARIO_FILE, write_scene
     from auvfleet.io.mission_export import write_result_json, write_trajectories_csv
     from auvfleet.io.plan_export import write_plan_json
     from auvfleet.io.timings import deterministic_digest
     from auvfleet.mission.simulate import run_mission
     from auvfleet.planning.plan import plan_fleet
     from auvfleet.scenario.load import load_scenario
-    from auvfleet.scenario.random_scenes import SCENARIO_FILE, write_scene
 
     from .tasks import scenario_digest
 

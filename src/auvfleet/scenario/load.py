@@ -18,6 +18,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from auvfleet.scenario.model import Scenario
+from auvfleet.scenario.terrain_grid import terrain_axes
 
 #: Names of the scenarios shipped with the package (``data/<name>.toml``).
 BUILTIN_SCENARIOS = ("default", "stress", "salish-sea")
@@ -261,8 +262,6 @@ def _read_current_file(scenario: Scenario, base_dir: Path) -> tuple[dict | None,
 
 
 def _read_terrain_file(scenario: Scenario, base_dir: Path) -> tuple[np.ndarray | None, list]:
-    from auvfleet.environment.build import terrain_axes
-
     name = scenario.terrain.file
     path = _data_path(name, base_dir)
     if not path.is_file():

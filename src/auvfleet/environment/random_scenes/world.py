@@ -11,9 +11,9 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from auvfleet.environment.obstacles import StaticObstacles
+from auvfleet.environment.random_scenes.scales import _Scales
 from auvfleet.environment.terrain import Terrain
 from auvfleet.scenario.geo import GeoFrame
-from auvfleet.scenario.random_scenes.scales import _Scales
 
 Proposal = tuple[NDArray[np.float64], NDArray[np.float64], float]
 """A proposed AUV: start (x, y), goal (x, y) [m], and the highest z its endpoints may have."""

@@ -9,10 +9,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auvfleet.environment.build import build_obstacles, build_terrain
+from auvfleet.environment.random_scenes.render import _count, _v
+from auvfleet.environment.random_scenes.scales import _Scales, _sig
+from auvfleet.environment.random_scenes.world import Proposal, _World
 from auvfleet.scenario.model import Scenario
-from auvfleet.scenario.random_scenes.render import _count, _v
-from auvfleet.scenario.random_scenes.scales import _Scales, _sig
-from auvfleet.scenario.random_scenes.world import Proposal, _World
 
 
 def _seamounts_world(rng: np.random.Generator, s: _Scales, seed: int) -> _World | None:

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from auvfleet.scenario.random_scenes.render import _v
-from auvfleet.scenario.random_scenes.scales import _Scales, _sig
+from auvfleet.environment.random_scenes.render import _v
+from auvfleet.environment.random_scenes.scales import _Scales, _sig
 
 
 def _current_lines(

@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from auvfleet._atomic import atomic_path
-from auvfleet.scenario.random_scenes.current import _current_lines
-from auvfleet.scenario.random_scenes.grids import _canyon_world, _islands_world
-from auvfleet.scenario.random_scenes.placement import _place_fleet, _place_movers
-from auvfleet.scenario.random_scenes.render import _render
-from auvfleet.scenario.random_scenes.salish import _real_world
-from auvfleet.scenario.random_scenes.scales import _scales
-from auvfleet.scenario.random_scenes.scene import (
+from auvfleet.environment.random_scenes.current import _current_lines
+from auvfleet.environment.random_scenes.grids import _canyon_world, _islands_world
+from auvfleet.environment.random_scenes.placement import _place_fleet, _place_movers
+from auvfleet.environment.random_scenes.render import _render
+from auvfleet.environment.random_scenes.salish import _real_world
+from auvfleet.environment.random_scenes.scales import _scales
+from auvfleet.environment.random_scenes.scene import (
     KINDS,
     MAX_AUVS,
     MIN_AUVS,
@@ -24,7 +24,7 @@ from auvfleet.scenario.random_scenes.scene import (
     _check_arguments,
     _check_max_current,
 )
-from auvfleet.scenario.random_scenes.seamounts import _seamounts_world
+from auvfleet.environment.random_scenes.seamounts import _seamounts_world
 
 # Retries of a whole scene.
 _SCENE_ATTEMPTS = 30

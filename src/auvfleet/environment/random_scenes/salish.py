@@ -14,12 +14,13 @@ from scipy import ndimage
 
 from auvfleet import __version__
 from auvfleet.environment.obstacles import StaticObstacles
-from auvfleet.environment.terrain import Terrain, grid_axis
+from auvfleet.environment.random_scenes.render import _v
+from auvfleet.environment.random_scenes.scales import _Scales
+from auvfleet.environment.random_scenes.scene import _number
+from auvfleet.environment.random_scenes.world import _grid_proposer, _navigable_labels, _World
+from auvfleet.environment.terrain import Terrain
 from auvfleet.scenario.geo import GeoFrame, metres_per_degree
-from auvfleet.scenario.random_scenes.render import _v
-from auvfleet.scenario.random_scenes.scales import _Scales
-from auvfleet.scenario.random_scenes.scene import _number
-from auvfleet.scenario.random_scenes.world import _grid_proposer, _navigable_labels, _World
+from auvfleet.scenario.terrain_grid import grid_axis
 
 # Retries of a window's draw.
 _WINDOW_ATTEMPTS = 200

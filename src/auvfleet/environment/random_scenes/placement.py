@@ -10,9 +10,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from auvfleet.environment.random_scenes.scales import _Scales
+from auvfleet.environment.random_scenes.world import _World
 from auvfleet.environment.terrain import Terrain
-from auvfleet.scenario.random_scenes.scales import _Scales
-from auvfleet.scenario.random_scenes.world import _World
 
 # Retries: each AUV's draw, each moving obstacle's draw.
 _AUV_ATTEMPTS = 400

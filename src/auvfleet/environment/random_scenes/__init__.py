@@ -39,14 +39,20 @@ Every random draw comes from one :class:`numpy.random.Generator` seeded from
 given it is a function of the seed alone (a hash by ``SeedSequence(seed)``, not a draw), and
 the fleet size is always drawn first, so ``random_scenario(s)`` is the same scene as
 ``random_scenario(s, kind, auvs)`` with the kind and count it chose.
+
+The generator writes scenario files, but it lives in the environment package, not in
+:mod:`auvfleet.scenario`: every draw is checked on the scene's
+:class:`~auvfleet.environment.terrain.Terrain` and
+:class:`~auvfleet.environment.obstacles.StaticObstacles`, and the scenario package comes
+before the environment in the data flow (it imports nothing of it).
 """
 
-from auvfleet.scenario.random_scenes.generate import (
+from auvfleet.environment.random_scenes.generate import (
     random_scenario,
     write_random_scenario,
     write_scene,
 )
-from auvfleet.scenario.random_scenes.scene import (
+from auvfleet.environment.random_scenes.scene import (
     DEFAULT_SIZE,
     KINDS,
     SCENARIO_FILE,

@@ -8,10 +8,10 @@ import textwrap
 import numpy as np
 
 from auvfleet import __version__
-from auvfleet.scenario.random_scenes.placement import _AUV, _Mover
-from auvfleet.scenario.random_scenes.scales import _Scales
-from auvfleet.scenario.random_scenes.scene import _command
-from auvfleet.scenario.random_scenes.world import _World
+from auvfleet.environment.random_scenes.placement import _AUV, _Mover
+from auvfleet.environment.random_scenes.scales import _Scales
+from auvfleet.environment.random_scenes.scene import _command
+from auvfleet.environment.random_scenes.world import _World
 
 
 def _v(value: object) -> str:

@@ -10,15 +10,16 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from auvfleet.environment.obstacles import StaticObstacles
-from auvfleet.environment.terrain import Terrain, grid_axis
-from auvfleet.scenario.random_scenes.render import _v
-from auvfleet.scenario.random_scenes.scales import _Scales
-from auvfleet.scenario.random_scenes.world import (
+from auvfleet.environment.random_scenes.render import _v
+from auvfleet.environment.random_scenes.scales import _Scales
+from auvfleet.environment.random_scenes.world import (
     Proposal,
     _grid_proposer,
     _navigable_labels,
     _World,
 )
+from auvfleet.environment.terrain import Terrain
+from auvfleet.scenario.terrain_grid import grid_axis
 
 
 def _grid_file_world(
