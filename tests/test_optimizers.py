@@ -33,6 +33,7 @@ from auvfleet.planning.optimizers.boa import boa_positions, stimulus_intensity
 from auvfleet.planning.optimizers.ga import polynomial_mutation, sbx_crossover
 from auvfleet.planning.optimizers.gwo import gwo_positions
 from auvfleet.planning.optimizers.woa import woa_positions
+from auvfleet.scenario.optimizer_params import OPTIMIZER_PARAMS
 
 BASELINES = ("boa", "ga", "gwo", "pso", "woa")
 SMALL = {"particles": 12, "iterations": 20}  # contract tests: cheap runs
@@ -629,7 +630,7 @@ def test_range_bounds_themselves_follow_open_and_closed_ends():
     assert parse_param("pso", "vmax_fraction", "inf") == np.inf  # (0, inf]: no clamp
 
 
-def test_a_registered_optimizer_must_give_every_parameter_a_range():
+def test_a_registered_optimizer_must_give_every_parameter_a_range(monkeypatch):
     class Unranged(Optimizer):
         name = "unranged"
 
@@ -637,9 +638,30 @@ def test_a_registered_optimizer_must_give_every_parameter_a_range():
             super().__init__(particles=particles, iterations=iterations, seeding=seeding)
             self.gain = gain
 
+    with pytest.raises(TypeError, match=r"OPTIMIZER_PARAMS\['unranged'\] does not exist"):
+        register(Unranged)
+    base = {k: OPTIMIZER_PARAMS["pso"][k] for k in ("particles", "iterations", "seeding")}
+    monkeypatch.setitem(OPTIMIZER_PARAMS, "unranged", base)
     with pytest.raises(TypeError, match="no range for gain"):
         register(Unranged)
+    monkeypatch.setitem(
+        OPTIMIZER_PARAMS, "unranged", {**base, "gain": OPTIMIZER_PARAMS["ga"]["elite"]}
+    )
+    with pytest.raises(TypeError, match=r"types gain as int, but its default is 1\.0"):
+        register(Unranged)
+    real = OPTIMIZER_PARAMS["pso"]["w"]
+    monkeypatch.setitem(OPTIMIZER_PARAMS, "unranged", {**base, "gain": real, "bias": real})
+    with pytest.raises(TypeError, match="lists bias, which the constructor lacks"):
+        register(Unranged)
     assert "unranged" not in available()
+
+
+def test_the_parameter_table_names_the_registered_optimizers():
+    # A scenario's [algorithms.NAME] is checked against the table, a run against the
+    # registry: they name the same optimizers with the same parameters.
+    assert sorted(OPTIMIZER_PARAMS) == available()
+    for name in available():
+        assert list(OPTIMIZER_PARAMS[name]) == list(optimizer_parameters(name))
 
 
 def test_algorithm_names_are_case_insensitive():

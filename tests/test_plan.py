@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
 from auvfleet.environment.build import build_environment
 from auvfleet.planning import plan as plan_module
-from auvfleet.planning.optimizers import OptimizeResult
+from auvfleet.planning.optimizers import OptimizeResult, get_optimizer
 from auvfleet.planning.plan import plan_fleet, resolve_params
-from auvfleet.scenario.load import parse_scenario
+from auvfleet.scenario.load import ScenarioError, parse_scenario
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +70,33 @@ def test_plan_is_deterministic_and_budgeted(small):
     for key in ("path_length", "energy", "separation", "communication", "total_fitness"):
         total = sum(per[key] for per in a.per_auv.values())
         assert total == pytest.approx(a.metrics[key], rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("key", "toml", "value", "problem"),
+    [
+        ("w", "1e9", 1e9, "1e+09 is outside the allowed range [0, 1]"),
+        ("c1", '"x"', "x", "expected a number, got 'x'"),
+        ("particles", "1.5", 1.5, "expected an integer, got 1.5"),
+        ("seeding", '"voronoi"', "voronoi", "'voronoi' is not allowed (one of uniform, channels)"),
+    ],
+)
+def test_a_value_is_judged_alike_wherever_it_is_set(small_scenario_text, key, toml, value, problem):
+    with pytest.raises(ScenarioError) as bad_file:
+        parse_scenario(small_scenario_text + f"\n[algorithms.pso]\n{key} = {toml}\n")
+    assert f"algorithms.pso.{key}: {problem}" in bad_file.value.problems
+    scenario = parse_scenario(small_scenario_text).scenario
+    with pytest.raises(ValueError, match=re.escape(f"{key}: {problem}")):
+        resolve_params(scenario, "pso", {key: value})
+    with pytest.raises(ValueError, match=re.escape(f"parameter {key!r} of pso: {problem}")):
+        get_optimizer("pso", **{key: value})
+
+
+def test_values_take_the_parameter_s_type(small_scenario_text):
+    text = small_scenario_text + "\n[algorithms.pso]\nw = 1\n"
+    params = resolve_params(parse_scenario(text).scenario, "pso", {"particles": 20.0})
+    assert params["w"] == 1.0 and isinstance(params["w"], float)
+    assert params["particles"] == 20 and isinstance(params["particles"], int)
 
 
 def test_parameters_resolve_in_order(small_scenario_text):

@@ -23,14 +23,10 @@ from auvfleet.planning.objectives import (
     total_fitness,
     weighted_parts,
 )
-from auvfleet.planning.optimizers import (
-    OptimizeResult,
-    check_param,
-    get_optimizer,
-    optimizer_parameters,
-)
+from auvfleet.planning.optimizers import OptimizeResult, get_optimizer, optimizer_parameters
 from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
 from auvfleet.scenario.model import Scenario
+from auvfleet.scenario.optimizer_params import coerce_param
 from auvfleet.validation import Envelope, ValidationReport, validate_fleet
 
 
@@ -74,7 +70,7 @@ def resolve_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]
     ------
     ValueError
         Naming an unknown algorithm or parameter, or a value of the wrong type or outside
-        the parameter's range (:func:`~auvfleet.planning.optimizers.parameter_ranges`).
+        the parameter's range (:func:`~auvfleet.scenario.optimizer_params.coerce_param`).
     """
     known = optimizer_parameters(algorithm)  # raises for an unknown algorithm
     params: dict[str, Any] = {
@@ -84,20 +80,13 @@ def resolve_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]
     from_scenario = dict(scenario.algorithms.get(algorithm, {}))
     for source, values in (("scenario", from_scenario), ("override", overrides)):
         for key, value in values.items():
+            where = f"algorithms.{algorithm}.{key}" if source == "scenario" else key
             if key not in known:
-                where = f"algorithms.{algorithm}.{key}" if source == "scenario" else key
                 raise ValueError(
                     f"{where}: unknown parameter for {algorithm} "
                     f"(parameters: {', '.join(sorted(known))})"
                 )
-            problem = check_param(algorithm, key, value)  # type and range
-            if problem:
-                where = f"algorithms.{algorithm}.{key}" if source == "scenario" else key
-                raise ValueError(f"{where}: {problem}")
-            default = known[key]
-            if isinstance(default, int | float) and not isinstance(default, bool):
-                value = type(default)(value)
-            params[key] = value
+            params[key] = coerce_param(algorithm, key, value, where)
     return params
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from auvfleet.environment.build import build_obstacles, build_terrain, domain_bounds
 from auvfleet.scenario.model import Scenario
+from auvfleet.scenario.optimizer_params import OPTIMIZER_PARAMS, coerce_param
 
 
 def _duplicates(names: list[str], path: str) -> list[str]:
@@ -26,11 +27,9 @@ def _duplicates(names: list[str], path: str) -> list[str]:
 
 def _algorithm_problems(scenario: Scenario) -> list[str]:
     """Unknown optimizers, unknown parameters and values of the wrong type or outside
-    their range in [planner] and [algorithms.*] (the optimizers' own ranges,
-    :func:`~auvfleet.planning.optimizers.parameter_ranges`)."""
-    from auvfleet.planning.optimizers import available, check_param, optimizer_parameters
-
-    names = available()
+    their range in [planner] and [algorithms.*] (the optimizers' parameters,
+    :data:`~auvfleet.scenario.optimizer_params.OPTIMIZER_PARAMS`)."""
+    names = sorted(OPTIMIZER_PARAMS)
     problems = []
     if scenario.planner.algorithm not in names:
         problems.append(
@@ -43,14 +42,14 @@ def _algorithm_problems(scenario: Scenario) -> list[str]:
                 f"algorithms.{algorithm}: unknown algorithm (available: {', '.join(names)})"
             )
             continue
-        known = optimizer_parameters(algorithm)
         for key, value in params.items():
-            if key not in known:
+            if key not in OPTIMIZER_PARAMS[algorithm]:
                 problems.append(f"algorithms.{algorithm}.{key}: unknown parameter")
                 continue
-            problem = check_param(algorithm, key, value)
-            if problem:
-                problems.append(f"algorithms.{algorithm}.{key}: {problem}")
+            try:
+                coerce_param(algorithm, key, value, f"algorithms.{algorithm}.{key}")
+            except ValueError as exc:
+                problems.append(str(exc))
     return problems
 
 

@@ -482,7 +482,8 @@ class Scenario(_Section):
     auvs: Annotated[list[AUV], Field(min_length=1)]
     planner: Planner = Planner()
     algorithms: dict[str, dict[str, Scalar]] = {}
-    """Per-algorithm parameters, e.g. ``[algorithms.imopso]``; checked by the optimizer."""
+    """Per-algorithm parameters, e.g. ``[algorithms.imopso]``; their types and ranges:
+    :data:`auvfleet.scenario.optimizer_params.OPTIMIZER_PARAMS`."""
     dwa: DWA = DWA()
     mission: Mission = Mission()
 

@@ -12,7 +12,8 @@ Three pieces, in the manner of pymoo's ``core`` and scipy.optimize:
   algorithm: the evaluation budget, bounds checks, the treatment of non-finite fitness,
   the best-so-far record and the history.
 - A registry of optimizer classes keyed by their ``name``, with helpers that turn
-  ``--param key=value`` text into typed constructor arguments.
+  ``--param key=value`` text into typed constructor arguments (the parameters' types and
+  ranges: :mod:`auvfleet.scenario.optimizer_params`).
 
 Budget
 ------
@@ -58,17 +59,16 @@ from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
-from .ranges import NON_NEGATIVE_INT, POSITIVE_INT, Range, value_problem
-from .seeding import SEEDINGS, channel_seeded_population
+from auvfleet.scenario.optimizer_params import OPTIMIZER_PARAMS, SEEDINGS, Range, coerce_param
+
+from .seeding import channel_seeded_population
 
 __all__ = [
     "OptimizeResult",
     "Optimizer",
     "Problem",
-    "Range",
     "available",
     "canonical_name",
-    "check_param",
     "get_optimizer",
     "optimizer_parameters",
     "parameter_ranges",
@@ -198,13 +198,6 @@ class Optimizer:
     #: otherwise that iteration is only recorded (``stop_iteration``) and the run uses its
     #: full budget, keeping budgets equal across algorithms.
     halt_on_convergence: ClassVar[bool] = False
-    #: The allowed values of the constructor's parameters (booleans need none); a
-    #: subclass lists its own, those of its bases are inherited (:func:`parameter_ranges`).
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "particles": POSITIVE_INT,
-        "iterations": NON_NEGATIVE_INT,
-        "seeding": Range(choices=SEEDINGS),
-    }
 
     def __init__(
         self, *, particles: int = 100, iterations: int = 100, seeding: str = "uniform"
@@ -483,7 +476,9 @@ def register(cls: OptimizerType) -> OptimizerType:
     """Class decorator: add an :class:`Optimizer` subclass to the registry by its ``name``.
 
     The constructor must take only keyword parameters with defaults (no ``*args`` or
-    ``**kwargs``), so that :func:`optimizer_parameters` can list them.
+    ``**kwargs``), so that :func:`optimizer_parameters` can list them, and exactly the
+    parameters that :data:`~auvfleet.scenario.optimizer_params.OPTIMIZER_PARAMS` gives
+    under the same name, each default of the type given there.
     """
     if not (isinstance(cls, type) and issubclass(cls, Optimizer)):
         raise TypeError(f"register expects an Optimizer subclass, got {cls!r}")
@@ -494,10 +489,7 @@ def register(cls: OptimizerType) -> OptimizerType:
     if existing is not None and existing.__qualname__ != cls.__qualname__:
         raise ValueError(f"optimizer name {name!r} is already used by {existing.__qualname__}")
     defaults = _constructor_defaults(cls)  # fails now, not at the first lookup
-    ranges = _ranges(cls)
-    missing = [k for k, v in defaults.items() if not isinstance(v, bool) and k not in ranges]
-    if missing:
-        raise TypeError(f"{cls.__name__}.param_ranges gives no range for {', '.join(missing)}")
+    _check_table(cls, defaults)
     _REGISTRY[name] = cls
     return cls
 
@@ -530,28 +522,30 @@ def _lookup(name: str) -> type[Optimizer]:
         ) from None
 
 
-def _ranges(cls: type[Optimizer]) -> dict[str, Range]:
-    ranges: dict[str, Range] = {}
-    for klass in reversed(cls.__mro__):
-        ranges.update(getattr(klass, "param_ranges", None) or {})
-    return ranges
+def _check_table(cls: type[Optimizer], defaults: dict[str, Any]) -> None:
+    """Raise TypeError unless ``OPTIMIZER_PARAMS[cls.name]`` types every constructor
+    parameter of ``cls`` and no other."""
+    where = f"{cls.__name__}: OPTIMIZER_PARAMS[{cls.name!r}]"
+    table = OPTIMIZER_PARAMS.get(cls.name)
+    if table is None:
+        raise TypeError(f"{where} does not exist (auvfleet.scenario.optimizer_params)")
+    missing = [key for key in defaults if key not in table]
+    if missing:
+        raise TypeError(f"{where} gives no range for {', '.join(missing)}")
+    extra = [key for key in table if key not in defaults]
+    if extra:
+        raise TypeError(f"{where} lists {', '.join(extra)}, which the constructor lacks")
+    for key, default in defaults.items():
+        if type(default) is not table[key].kind:
+            kind = table[key].kind.__name__
+            raise TypeError(f"{where} types {key} as {kind}, but its default is {default!r}")
 
 
 def parameter_ranges(name: str) -> dict[str, Range | None]:
     """The allowed values of every constructor parameter of optimizer ``name``, in
     signature order (None for a boolean: true or false)."""
-    cls = _lookup(name)
-    ranges = _ranges(cls)
-    return {key: ranges.get(key) for key in _constructor_defaults(cls)}
-
-
-def check_param(name: str, key: str, value: Any) -> str | None:
-    """What is wrong with ``value`` for parameter ``key`` of optimizer ``name`` (its type
-    or its range), or None when it is allowed; an unknown ``key`` is a problem too."""
-    defaults = optimizer_parameters(name)
-    if key not in defaults:
-        return f"unknown parameter for {name} (parameters: {', '.join(defaults)})"
-    return value_problem(defaults[key], value, parameter_ranges(name)[key])
+    defaults = _constructor_defaults(_lookup(name))
+    return {key: OPTIMIZER_PARAMS[name][key].allowed for key in defaults}
 
 
 def get_optimizer(name: str, **params: Any) -> Optimizer:
@@ -570,13 +564,10 @@ def get_optimizer(name: str, **params: Any) -> Optimizer:
         raise ValueError(
             f"unknown parameter {unknown[0]!r} for {name} (parameters: {', '.join(known)})"
         )
-    for key, value in params.items():
-        # One definition of what a value may be (the optimizer's param_ranges): NaN is
-        # outside every range, and so is infinity but where it means "no limit".
-        problem = check_param(name, key, value)
-        if problem:
-            raise ValueError(f"parameter {key!r} of {name}: {problem}")
-    return cls(**params)
+    # One definition of what a value may be (OPTIMIZER_PARAMS): NaN is outside every
+    # range, and so is infinity but where it means "no limit".
+    typed = {k: coerce_param(name, k, v, f"parameter {k!r} of {name}") for k, v in params.items()}
+    return cls(**typed)
 
 
 def optimizer_parameters(name: str) -> dict[str, Any]:
@@ -585,7 +576,8 @@ def optimizer_parameters(name: str) -> dict[str, Any]:
 
 
 def parse_param(name: str, key: str, text: str) -> Any:
-    """Convert the text of ``--param key=value`` to the type of the parameter's default.
+    """Convert the text of ``--param key=value`` to the parameter's type, checked against
+    its range (:func:`~auvfleet.scenario.optimizer_params.coerce_param`).
 
     Parameters
     ----------
@@ -609,35 +601,7 @@ def parse_param(name: str, key: str, text: str) -> Any:
         raise ValueError(
             f"unknown parameter {key!r} for {name} (parameters: {', '.join(defaults)})"
         )
-    default = defaults[key]
-    value = text.strip()
-    # bool before int: bool is a subclass of int.
-    if isinstance(default, bool):
-        lowered = value.lower()
-        if lowered not in ("true", "false"):
-            raise ValueError(f"parameter {key!r}: expected true or false, got {text!r}")
-        parsed: Any = lowered == "true"
-    elif isinstance(default, int):
-        try:
-            parsed = int(value)
-        except ValueError:
-            raise ValueError(f"parameter {key!r}: expected an integer, got {text!r}") from None
-    elif isinstance(default, float):
-        try:
-            parsed = float(value)
-        except ValueError:
-            raise ValueError(f"parameter {key!r}: expected a number, got {text!r}") from None
-    elif isinstance(default, str):
-        parsed = text
-    else:
-        raise ValueError(
-            f"parameter {key!r} of {name} has a default of type {type(default).__name__}, "
-            "which cannot be set from text"
-        )
-    problem = value_problem(default, parsed, parameter_ranges(name)[key])
-    if problem:
-        raise ValueError(f"parameter {key!r}: {problem}")
-    return parsed
+    return coerce_param(name, key, text, f"parameter {key!r}", text=True)
 
 
 def _constructor_defaults(cls: type[Optimizer]) -> dict[str, Any]:

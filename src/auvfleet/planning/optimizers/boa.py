@@ -5,12 +5,9 @@ mealpy no longer ships BOA, so it is written here from its paper (Arora & Singh 
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
 from .base import Optimizer, Problem, register
-from .ranges import PROBABILITY, Range
 
 __all__ = ["BOA", "boa_positions", "stimulus_intensity"]
 
@@ -129,12 +126,6 @@ class BOA(Optimizer):
     """
 
     name = "boa"
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "sensory_modality": Range(0.0, 1.0, low_open=True),
-        "modality_increase": Range(0.0, 1.0),
-        "power_exponent": Range(0.0, 1.0),
-        "switch_prob": PROBABILITY,
-    }
 
     def __init__(
         self,

@@ -7,12 +7,9 @@ mutation, elitist replacement. The operators are the bounded forms of Deb's NSGA
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
 from .base import Optimizer, Problem, register
-from .ranges import NON_NEGATIVE, NON_NEGATIVE_INT, POSITIVE_INT, PROBABILITY, Range
 
 __all__ = ["GA", "polynomial_mutation", "sbx_crossover", "tournament_selection"]
 
@@ -226,15 +223,6 @@ class GA(Optimizer):
     """
 
     name = "ga"
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "crossover_prob": PROBABILITY,
-        "eta_c": Range(0.0, 100.0),
-        "crossover_var_prob": PROBABILITY,
-        "eta_m": Range(0.0, 100.0),
-        "mutation_rate": NON_NEGATIVE,  # mutated variables per child, p_m capped at 1
-        "elite": NON_NEGATIVE_INT,  # and < particles, checked by the constructor
-        "tournament_size": POSITIVE_INT,
-    }
 
     def __init__(
         self,

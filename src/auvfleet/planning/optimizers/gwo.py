@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
 from .base import Optimizer, Problem, register
-from .ranges import Range
 
 __all__ = ["GWO", "gwo_positions"]
 
@@ -75,10 +72,6 @@ class GWO(Optimizer):
     """
 
     name = "gwo"
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "a_start": Range(0.0, 4.0),
-        "a_end": Range(0.0, 4.0),
-    }
 
     def __init__(
         self,

@@ -27,7 +27,6 @@ References
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import ClassVar
 
 import numpy as np
 
@@ -35,15 +34,6 @@ from auvfleet.planning.chaos import levy_steps
 
 from .base import Problem, register
 from .pso import PSO
-from .ranges import (
-    ACCELERATION,
-    FRACTION,
-    INERTIA,
-    NON_NEGATIVE,
-    NON_NEGATIVE_INT,
-    POSITIVE_INT,
-    Range,
-)
 from .seeding import channel_seeded_population, density_ratio, injected_count
 
 __all__ = ["IMOPSO", "convergence_test", "distinct_partners"]
@@ -240,34 +230,6 @@ class IMOPSO(PSO):
     """
 
     name = "imopso"
-    param_ranges: ClassVar[
-        dict[str, Range]
-    ] = {  # w, c1, c2 and vmax_fraction are inherited from pso
-        "pre_iterations": NON_NEGATIVE_INT,
-        "n_base": NON_NEGATIVE_INT,
-        "k_boundary": NON_NEGATIVE,
-        "w_max": INERTIA,
-        "w_min": INERTIA,
-        "c1_initial": ACCELERATION,
-        "c1_final": ACCELERATION,
-        "c2_initial": ACCELERATION,
-        "c2_final": ACCELERATION,
-        "levy_alpha": Range(0.0, 10.0),
-        "levy_beta": Range(0.0, 2.0, low_open=True),
-        "levy_fraction": FRACTION,
-        "f_max": Range(0.0, 2.0),
-        "f_min": Range(0.0, 2.0),
-        "stagnation": NON_NEGATIVE_INT,
-        "de_fraction": FRACTION,
-        "diversity_threshold": FRACTION,
-        "beta0": Range(0.0, 10.0),
-        "alpha": Range(0.0, 100.0),
-        "local_search_count": NON_NEGATIVE_INT,
-        "conv_eps": FRACTION,
-        "conv_window": POSITIVE_INT,
-        "conv_delta": FRACTION,
-        "eta": FRACTION,
-    }
 
     def __init__(
         self,

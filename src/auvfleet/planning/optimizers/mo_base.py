@@ -20,9 +20,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from auvfleet.planning.pareto import non_dominated
+from auvfleet.scenario.optimizer_params import SEEDINGS
 
 from .base import _constructor_defaults
-from .seeding import SEEDINGS, channel_seeded_population
+from .seeding import channel_seeded_population
 
 __all__ = [
     "FrontResult",

@@ -15,13 +15,9 @@ random draws per iteration are always exactly r1 then r2.
 
 from __future__ import annotations
 
-import math
-from typing import ClassVar
-
 import numpy as np
 
 from .base import Optimizer, Problem, register
-from .ranges import ACCELERATION, INERTIA, Range
 
 __all__ = ["PSO", "pso_velocity"]
 
@@ -116,12 +112,6 @@ class PSO(Optimizer):
     """
 
     name = "pso"
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "w": INERTIA,
-        "c1": ACCELERATION,
-        "c2": ACCELERATION,
-        "vmax_fraction": Range(0.0, math.inf, low_open=True),  # inf: no clamp
-    }
 
     def __init__(
         self,

@@ -15,10 +15,7 @@ import numpy as np
 
 from auvfleet.planning.chaos import bound_vertex_particles, chaos_order, chebyshev_population
 
-__all__ = ["SEEDINGS", "channel_seeded_population", "density_ratio", "injected_count"]
-
-#: The values of every optimizer's ``seeding`` parameter.
-SEEDINGS = ("uniform", "channels")
+__all__ = ["channel_seeded_population", "density_ratio", "injected_count"]
 
 
 def density_ratio(problem) -> float:

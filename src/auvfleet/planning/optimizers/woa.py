@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
 from .base import Optimizer, Problem, register
-from .ranges import PROBABILITY, Range
 
 __all__ = ["WOA", "woa_positions"]
 
@@ -100,12 +97,6 @@ class WOA(Optimizer):
     """
 
     name = "woa"
-    param_ranges: ClassVar[dict[str, Range]] = {
-        "b": Range(0.0, 10.0, low_open=True),
-        "a_start": Range(0.0, 4.0),
-        "a_end": Range(0.0, 4.0),
-        "spiral_prob": PROBABILITY,
-    }
 
     def __init__(
         self,
