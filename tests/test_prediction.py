@@ -12,7 +12,7 @@ from statsmodels.tsa.arima.model import ARIMA
 
 from auvfleet.environment.build import build_dynamic, build_environment, build_terrain
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
-from auvfleet.planning.prediction import (
+from auvfleet.mission.prediction import (
     ArimaForecaster,
     PhysicsPrior,
     collision_probability,

@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from auvfleet.mission._kernels import best_candidate, rollout_kernel, static_at
+from auvfleet.mission.prediction import collision_probability
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
-from auvfleet.planning.prediction import collision_probability
 
 __all__ = [
     "DWAConfig",

@@ -5,7 +5,7 @@ share what they see, and (decision) the fleet pools its observations into one hi
 the AUVs of the default scenarios stay within d_com of one another most of the time, and
 a pooled history gives each obstacle one ARIMA model instead of one per observer.
 Observations carry Gaussian noise (position and velocity, drawn from the mission's
-generator). The prediction is :func:`~auvfleet.planning.prediction.predict_obstacles`:
+generator). The prediction is :func:`~auvfleet.mission.prediction.predict_obstacles`:
 ARIMA on the observed velocities (refitted every ``refit_every`` steps, the fitted model
 applied in between), blended with the noise-free physics prior.
 """
@@ -18,8 +18,8 @@ import numpy as np
 
 from auvfleet.environment.dynamic import DynamicObstacles, ObstacleState
 from auvfleet.mission.dwa import Hazards
+from auvfleet.mission.prediction import ArimaForecaster, PhysicsPrior, predict_obstacles
 from auvfleet.planning.moving import PredictedObstacles
-from auvfleet.planning.prediction import ArimaForecaster, PhysicsPrior, predict_obstacles
 
 __all__ = ["ObstacleTracker"]
 
