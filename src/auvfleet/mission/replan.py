@@ -22,7 +22,7 @@ import numpy as np
 from auvfleet.planning.channels import DEFAULT_WEIGHTS, adapt_weights, route_through_channels
 from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.plan import plan_fleet
-from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
+from auvfleet.planning.problem import FleetPathProblem, problem_for_auvs
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
 
@@ -74,12 +74,13 @@ def replan_remaining(
     weights : sequence of 3 float
         Channel-score weights (w1, w2, w3) of the boundary injection.
     """
-    template = scenario.auvs[auv]
-    start = tuple(float(c) for c in np.asarray(position, dtype=np.float64))
-    single = scenario.model_copy(update={"auvs": [template.model_copy(update={"start": start})]})
-    problem = problem_from_scenario(single, env, moving=forecast, channel_weights=weights)
+    name = scenario.auvs[auv].name
+    start = np.asarray(position, dtype=np.float64).reshape(1, 3)
+    problem = problem_for_auvs(
+        scenario, env, [auv], starts=start, moving=forecast, channel_weights=weights
+    )
     result = plan_fleet(
-        single,
+        scenario,
         env,
         algorithm=algorithm,
         seed=seed,
@@ -89,7 +90,7 @@ def replan_remaining(
     path = result.paths[0]
     conflicts = 0
     if forecast is not None and forecast.radii.size:
-        conflicts = predicted_conflicts(env, path.t, path.points, template.name, forecast)
+        conflicts = predicted_conflicts(env, path.t, path.points, name, forecast)
     return Replan(
         np.asarray(path.points),
         np.asarray(path.t),

@@ -210,11 +210,19 @@ def full_params(scenario: Scenario, algorithm: str, overrides: dict[str, Any]) -
     return {**optimizer_parameters(algorithm), **resolve_params(scenario, algorithm, overrides)}
 
 
-def scenario_envelopes(scenario: Scenario) -> list[Envelope]:
-    """Every AUV's flight envelope: altitude band with the scenario's tolerance, turning
-    radius and climb at cruise speed."""
+def scenario_envelopes(scenario: Scenario, names=None) -> list[Envelope]:
+    """Every AUV's flight envelope (of the AUVs ``names``, in that order, when given):
+    altitude band with the scenario's tolerance, turning radius and climb at cruise speed."""
     tolerance = scenario.safety.altitude_tolerance
-    return [Envelope.of_auv(a, tolerance) for a in scenario.auvs]
+    return [Envelope.of_auv(a, tolerance) for a in _auvs_named(scenario, names)]
+
+
+def _auvs_named(scenario: Scenario, names=None) -> list:
+    """The scenario's AUVs called ``names``, in that order (all of them by default)."""
+    if names is None:
+        return list(scenario.auvs)
+    by_name = {a.name: a for a in scenario.auvs}
+    return [by_name[n] for n in names]
 
 
 def plan_fleet(
@@ -244,7 +252,9 @@ def plan_fleet(
         ``callback(iteration, best_fitness)`` after every iteration (progress display).
     problem : FleetPathProblem, optional
         The problem of ``scenario`` in ``env`` when the caller has built it (e.g. with
-        predicted moving obstacles); :func:`problem_from_scenario` by default.
+        predicted moving obstacles, or of some of its AUVs,
+        :func:`~auvfleet.planning.problem.problem_for_auvs`: those AUVs are planned and
+        judged); :func:`problem_from_scenario` by default.
     """
     algorithm = algorithm or scenario.planner.algorithm
     resolved = resolve_params(scenario, algorithm, params or {})
@@ -280,7 +290,7 @@ def judge_plan(
     """Score the plan ``x`` (n_var,) of ``problem`` per term and per AUV and have the
     independent validator judge it: the :class:`PlanResult` of :func:`plan_fleet`, for a
     decision vector from any planner (a point of a Pareto front, a ``plan.json`` read
-    back)."""
+    back). The AUVs judged are the problem's (``problem.names``)."""
     X = np.asarray(x, dtype=np.float64)[None, :]
     paths = problem.paths(X)
     terms, t_node = problem.terms(X)
@@ -292,14 +302,14 @@ def judge_plan(
         problem.settings.speeds,
         problem.names,
         problem.settings.d_safe,
-        envelopes=scenario_envelopes(scenario),
+        envelopes=scenario_envelopes(scenario, problem.names),
         unflyable_violations=scenario.planner.enforce_flyability,
     )
     metrics["flyable"] = all(f["ok"] for f in report.flyable.values())
     for name, values in report.flyable.items():
         per_auv[name]["flyable"] = dict(values)
     delta = scenario.safety.delta_min
-    for auv in scenario.auvs:
+    for auv in _auvs_named(scenario, problem.names):
         exact = report.per_auv[auv.name]
         entered = []
         if exact["min_clearance"] < delta:

@@ -8,6 +8,7 @@ total fitness (P,), so every optimizer sees the same problem and the same number
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -33,7 +34,7 @@ from auvfleet.planning.objectives import (
 from auvfleet.planning.resolution import AUTO, PathResolution, path_resolution
 from auvfleet.planning.spline import control_points, spline_pieces
 from auvfleet.planning.terrain_routes import TerrainRoutes, route_knots, terrain_routes
-from auvfleet.scenario.model import Scenario
+from auvfleet.scenario.model import AUV, Scenario
 
 #: Share of the initial swarm seeded along terrain routes when an AUV's line is blocked.
 ROUTED_SHARE = 0.25
@@ -356,17 +357,29 @@ class FleetPathProblem:
         return total_fitness(terms, self.settings, progress)
 
 
-def fleet_settings(scenario: Scenario, resolution: PathResolution | None = None) -> FleetSettings:
+def fleet_settings(
+    scenario: Scenario,
+    resolution: PathResolution | None = None,
+    *,
+    auvs: Sequence[AUV] | None = None,
+    starts=None,
+) -> FleetSettings:
     """The :class:`FleetSettings` of a scenario, at ``resolution`` (its ``samples`` and
-    margins; needed where the scenario says ``"auto"``, see :func:`path_resolution`)."""
-    auvs = scenario.auvs
+    margins; needed where the scenario says ``"auto"``, see :func:`path_resolution`).
+
+    ``auvs`` are the AUVs planned (default the scenario's fleet), from ``starts``
+    (len(auvs), 3) [m] when given instead of their own starts.
+    """
+    auvs = scenario.auvs if auvs is None else list(auvs)
     p = scenario.planner
     if resolution is None:
         if AUTO in (p.samples, p.altitude_margin):
             raise ValueError("planner: 'auto' fields need the environment (path_resolution)")
         resolution = PathResolution(p.knots, p.samples, p.altitude_margin, p.clearance_margin)
+    if starts is None:
+        starts = [a.start for a in auvs]
     return FleetSettings(
-        starts=np.array([a.start for a in auvs], dtype=np.float64),
+        starts=np.array(starts, dtype=np.float64).reshape(len(auvs), 3),
         goals=np.array([a.goal for a in auvs], dtype=np.float64),
         speeds=np.array([a.speed for a in auvs], dtype=np.float64),
         altitude_min=np.array([a.altitude[0] for a in auvs], dtype=np.float64),
@@ -414,13 +427,48 @@ def problem_from_scenario(
 ) -> FleetPathProblem:
     """The planning problem of ``scenario`` in its environment ``env`` (with predicted
     moving obstacles and channel-score weights, see :class:`FleetPathProblem`)."""
-    resolution = path_resolution(scenario, env)
+    return problem_for_auvs(
+        scenario, env, range(len(scenario.auvs)), moving=moving, channel_weights=channel_weights
+    )
+
+
+def problem_for_auvs(
+    scenario: Scenario,
+    env: Environment,
+    auvs: Sequence[int],
+    *,
+    starts=None,
+    moving: PredictedObstacles | None = None,
+    channel_weights=DEFAULT_WEIGHTS,
+) -> FleetPathProblem:
+    """The planning problem of some of ``scenario``'s AUVs in ``env``, under its settings.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the planner, safety and scene settings and the AUVs.
+    env : Environment
+    auvs : sequence of int
+        Indices into ``scenario.auvs`` of the AUVs planned, in the problem's order.
+    starts : array_like, shape (len(auvs), 3), optional
+        Where each is planned from [m] (a re-plan from where an AUV is); by default its
+        start. The resolution follows these routes (:func:`path_resolution`).
+    moving, channel_weights
+        Predicted moving obstacles and channel-score weights, see
+        :class:`FleetPathProblem`.
+    """
+    chosen = [scenario.auvs[int(i)] for i in auvs]
+    if starts is None:
+        starts = [a.start for a in chosen]
+    starts = np.asarray(starts, dtype=np.float64).reshape(len(chosen), 3)
+    goals = np.array([a.goal for a in chosen], dtype=np.float64)
+    resolution = path_resolution(scenario, env, starts=starts, goals=goals)
     return FleetPathProblem(
         env,
-        fleet_settings(scenario, resolution),
+        fleet_settings(scenario, resolution, auvs=chosen, starts=starts),
         n_knots=resolution.knots,
         n_samples=resolution.samples,
-        names=[a.name for a in scenario.auvs],
+        names=[a.name for a in chosen],
         knot_order=scenario.planner.knot_order,
         density_ratio=env.global_density / scenario.density_max,
         seamounts=scenario.seamounts,

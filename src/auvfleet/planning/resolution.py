@@ -56,11 +56,19 @@ class PathResolution:
     clearance_margin: float
 
 
-def path_resolution(scenario, env) -> PathResolution:
-    """The resolution of ``scenario``'s planner in ``env``, ``"auto"`` fields derived."""
+def path_resolution(scenario, env, *, starts=None, goals=None) -> PathResolution:
+    """The resolution of ``scenario``'s planner in ``env``, ``"auto"`` fields derived.
+
+    ``starts`` and ``goals`` (M, 3) [m] are the routes planned, by default the fleet's
+    (a re-plan of one AUV passes its own).
+    """
     p = scenario.planner
-    starts = np.array([a.start for a in scenario.auvs], dtype=np.float64)
-    goals = np.array([a.goal for a in scenario.auvs], dtype=np.float64)
+    if starts is None:
+        starts = [a.start for a in scenario.auvs]
+    if goals is None:
+        goals = [a.goal for a in scenario.auvs]
+    starts = np.asarray(starts, dtype=np.float64)
+    goals = np.asarray(goals, dtype=np.float64)
     route = _DETOUR * float(np.max(np.linalg.norm(goals - starts, axis=1)))
     terrain = env.terrain
     dx, dy = (float(v) for v in terrain.resolution)
