@@ -36,7 +36,8 @@ import numpy as np
 
 from auvfleet.environment.build import build_environment
 from auvfleet.mission import dwa
-from auvfleet.mission.simulate import dwa_config, run_mission
+from auvfleet.mission.fleet import dwa_config
+from auvfleet.mission.simulate import run_mission
 from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
 from auvfleet.planning.plan import plan_fleet

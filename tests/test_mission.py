@@ -426,20 +426,20 @@ waypoints = [[20.0, 78.0, 25.0]]
         )
     )
     plan = straight_plan(scenario)
-    from auvfleet.mission import simulate
+    from auvfleet.mission import fleet
 
-    original = simulate.smooth_fleet
+    original = fleet.smooth_fleet
 
     def delayed(*args, **kwargs):
         smooth = original(*args, **kwargs)
         smooth.delays[1] = 40.0  # b departs at t = 40 s; the obstacle passes at ~25 s
         return smooth
 
-    simulate.smooth_fleet = delayed
+    fleet.smooth_fleet = delayed
     try:
         result = run_mission(scenario, env, plan, seed=0)
     finally:
-        simulate.smooth_fleet = original
+        fleet.smooth_fleet = original
     assert result.collisions == []
     assert all(result.reached.values())
     tr = result.trace

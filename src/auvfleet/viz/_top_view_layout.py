@@ -83,7 +83,7 @@ def deviation_stretches(
 
     The simulator puts a marker at the first point of every excursion from the global
     path and then one every ``spacing`` metres along it
-    (:data:`auvfleet.mission.simulate.DEVIATION_MARKER_SPACING`), so that a long
+    (:data:`auvfleet.mission.metrics.DEVIATION_MARKER_SPACING`), so that a long
     excursion yields dozens of markers. Markers less than two spacings apart along the
     track belong to one stretch.
 

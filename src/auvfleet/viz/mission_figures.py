@@ -43,8 +43,8 @@ from matplotlib.patches import Circle, Patch
 
 from auvfleet.environment.environment import Environment
 from auvfleet.io.mission_export import active_rows
+from auvfleet.mission.metrics import DEVIATION_MARKER_SPACING
 from auvfleet.mission.result import MissionResult
-from auvfleet.mission.simulate import DEVIATION_MARKER_SPACING
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
 from auvfleet.viz._top_view_layout import (
