@@ -1,0 +1,94 @@
+"""Stepping a mission from user code: FleetSimulation.reset()/step() is run_mission."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from auvfleet.mission.fleet import FleetSimulation
+from auvfleet.mission.simulate import run_mission
+from test_mission import auv, build, open_water, straight_plan
+
+CROSSER = """
+[dynamic]
+radius = 3.0
+accel_noise_var = [0.01, 0.01, 0.0]
+
+[[dynamic.obstacles]]
+name = "crosser"
+start = [60.0, 75.0, 25.0]
+velocity = [0.0, -1.0, 0.0]
+waypoints = [[60.0, 2.0, 25.0]]
+"""
+
+
+@pytest.fixture(scope="module")
+def mission():
+    scenario, env = build(
+        open_water(
+            auv("a", (10.0, 30.0, 25.0), (110.0, 30.0, 25.0))
+            + auv("b", (10.0, 50.0, 25.0), (110.0, 50.0, 25.0)),
+            extra=CROSSER,
+        )
+    )
+    plan = straight_plan(scenario)
+    return scenario, env, plan, run_mission(scenario, env, plan, seed=2)
+
+
+def assert_same_mission(a, b):
+    for f in dataclasses.fields(a.trace):
+        np.testing.assert_array_equal(getattr(a.trace, f.name), getattr(b.trace, f.name))
+    for name in ("executed_paths", "executed_times", "segmentation_points", "deviation_markers"):
+        for x, y in zip(getattr(a, name), getattr(b, name), strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert a.reached == b.reached
+    assert a.arrival_times == b.arrival_times
+    assert a.collisions == b.collisions
+    assert a.events == b.events
+    timeless = {k: v for k, v in a.metrics.items() if k != "wall_time"}
+    assert timeless == {k: v for k, v in b.metrics.items() if k != "wall_time"}
+
+
+def test_stepping_to_the_end_gives_run_missions_result(mission):
+    scenario, env, plan, expected = mission
+    sim = FleetSimulation(scenario, env, plan, seed=2)
+    sim.reset()
+    steps = 0
+    while not sim.done:
+        sim.step()
+        steps += 1
+    stepped = sim.result()
+    assert stepped.metrics["steps"] == steps == sim.steps
+    assert all(stepped.reached.values())
+    assert_same_mission(stepped, expected)
+    with pytest.raises(RuntimeError, match="mission is over"):
+        sim.step()
+
+
+def test_state_can_be_read_and_the_mission_restarted_between_steps(mission):
+    scenario, env, plan, expected = mission
+    dt = scenario.mission.dt
+    sim = FleetSimulation(scenario, env, plan, seed=2)
+    a = sim.auvs[0]
+    assert sim.t == 0.0 and a.departed and not a.reached
+    np.testing.assert_array_equal(a.position, a.start)
+    for k in range(1, 21):
+        before = sim.auvs[0].position.copy()
+        sim.step()
+        a = sim.auvs[0]
+        assert sim.t == pytest.approx(k * dt)
+        # In still water an AUV moves by its commanded speed for one period.
+        moved = np.hypot(*(a.position - before)[:2])
+        assert moved == pytest.approx(a.speed * dt, rel=1e-9, abs=1e-12)
+    assert a.speed > 0.5 * a.limits.cruise_speed
+    assert a.position[0] > a.start[0] + 5.0  # under way towards its goal at x = 110 m
+    assert len(sim.recorder) == sim.steps + 1 == 21
+    # A reset flies the same mission again from the start.
+    sim.reset()
+    assert sim.t == 0.0 and sim.steps == 0 and len(sim.recorder) == 1
+    np.testing.assert_array_equal(sim.auvs[0].position, sim.auvs[0].start)
+    while not sim.done:
+        sim.step()
+    assert_same_mission(sim.result(), expected)
