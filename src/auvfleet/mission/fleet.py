@@ -347,6 +347,7 @@ class FleetSimulation:
         """
         if self.done:
             raise RuntimeError("the mission is over: every AUV has arrived or t_max is reached")
+        # Sense: the fleet pools what the AUVs under way see, and predicts it.
         positions = np.array([a.position for a in self.auvs])
         active = np.array([not a.reached for a in self.auvs])
         self._tracker.observe(
@@ -356,6 +357,7 @@ class FleetSimulation:
         hazards = (
             self._tracker.predict(self.obstacles) if len(dyn) else Hazards.none(self.config.horizon)
         )
+        # Decide in priority order (more route ahead first), then act: all move at once.
         remaining = np.array([a.remaining for a in self.auvs])
         order = sorted(np.flatnonzero(active), key=lambda m: (-remaining[m], m))
         controls, intents, holding = self._decide(order, positions, hazards)
@@ -367,6 +369,7 @@ class FleetSimulation:
             self.obstacles = dyn.step(self.obstacles, self.dt, self._rng_motion)
         self.steps += 1
         self.t = self.steps * self.dt
+        # Follow the routes from where the AUVs got to, re-plan where needed, record.
         self._depart()
         self._follow_and_replan(order)
         self._record()

@@ -1,6 +1,6 @@
 """What a simulated mission leaves behind: per-step traces, events and metrics.
 
-The simulator (:mod:`auvfleet.mission.simulate`) fills these; exporters and figures read
+The fleet simulation (:mod:`auvfleet.mission.fleet`) fills these; exporters and figures read
 them. Plain arrays and dataclasses, no behaviour, so that the core stays free of file
 formats and plotting.
 """
