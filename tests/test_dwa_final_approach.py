@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from auvfleet.mission import dwa
-from auvfleet.mission.simulate import dwa_config
+from auvfleet.mission.fleet import dwa_config
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 from test_mission import auv, build, open_water
 
