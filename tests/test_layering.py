@@ -1,7 +1,8 @@
 """The package data flow: each package imports only those before it.
 
-scenario -> environment -> planning -> mission -> validation -> io / viz -> reproduce ->
-cli. Every ``import`` and ``from ... import`` statement of every module under
+scenario -> environment -> validation -> planning -> mission -> io / viz -> reproduce ->
+cli (the validator ranks before the planner and the mission, which judge their own output
+with it; it imports neither, so it stays independent of what it judges). Every ``import`` and ``from ... import`` statement of every module under
 ``src/auvfleet`` is read from its syntax tree — those inside functions too, which run
 later but still tie the packages together — and one that reaches a package later in the
 flow is a violation. The CLI modules at the top level (``cli*.py``, ``__main__.py``) may
@@ -24,9 +25,9 @@ PACKAGE = SRC / "auvfleet"
 RANKS = {
     "scenario": 0,
     "environment": 1,
-    "planning": 2,
-    "mission": 3,
-    "validation": 4,
+    "validation": 2,
+    "planning": 3,
+    "mission": 4,
     "io": 5,
     "viz": 5,
     "reproduce": 6,
@@ -40,10 +41,6 @@ KNOWN = {
     # load_scenario's scene checks (a start inside a solid, below the seabed) query the
     # terrain and solids the environment builds from the scenario.
     ("auvfleet.scenario.checks", "auvfleet.environment"): "scene checks need the terrain",
-    # The planner and the mission judge their own paths and tracks with the validator.
-    ("auvfleet.planning.plan", "auvfleet.validation"): "plan_fleet validates its plan",
-    ("auvfleet.mission.replan", "auvfleet.validation"): "a re-plan is validated",
-    ("auvfleet.mission.simulate", "auvfleet.validation"): "executed tracks are validated",
     # The sweep figure computes its bands with the reproduction's statistics.
     ("auvfleet.viz.sweep_figures", "auvfleet.reproduce"): "convergence_bands",
 }
