@@ -21,7 +21,8 @@ from auvfleet.viz import (
     plot_currents,
     plot_environment,
 )
-from auvfleet.viz.environment_figures import DPI, FIGSIZE_ENVIRONMENT
+from auvfleet.viz._figure import DPI
+from auvfleet.viz.environment_figures import FIGSIZE_ENVIRONMENT
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

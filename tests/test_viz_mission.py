@@ -20,20 +20,22 @@ from matplotlib.patches import Circle
 
 from auvfleet.environment.build import build_environment
 from auvfleet.scenario.load import parse_scenario
+from auvfleet.viz import auv_colours
 from auvfleet.viz._top_view_layout import count_labels, deviation_stretches
 from auvfleet.viz.mission_figures import (
     COLLISION_COLOUR,
     DEVIATION_COLOUR,
-    EVENT_COLOURS,
     MissionFigureInfo,
     mission_3d_figure,
-    mission_timeline_figure,
     mission_top_figure,
     plot_mission_3d,
-    plot_mission_timeline,
     plot_mission_top,
 )
-from auvfleet.viz.plan_figures import auv_colours
+from auvfleet.viz.mission_timeline import (
+    EVENT_COLOURS,
+    mission_timeline_figure,
+    plot_mission_timeline,
+)
 from test_mission_export import B_ARRIVES, STEPS, synthetic_result
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -32,7 +32,8 @@ from auvfleet.viz import (
     plot_plan_3d,
     plot_plan_top,
 )
-from auvfleet.viz.plan_figures import TIME_TICK, VIOLATION_COLOUR, _violation_label
+from auvfleet.viz._figure import VIOLATION_COLOUR
+from auvfleet.viz.plan_figures import TIME_TICK, _violation_label
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -626,7 +626,8 @@ def _write_plan(args, loaded: LoadedScenario, env, out: Path, result):
     plan_doc = write_plan_json(written[0], result, scenario)
     write_paths_csv(written[1], result, loaded.frame)
     if not args.no_figures:
-        from auvfleet.viz.plan_figures import plot_convergence, plot_plan_3d, plot_plan_top
+        from auvfleet.viz.convergence_figures import plot_convergence
+        from auvfleet.viz.plan_figures import plot_plan_3d, plot_plan_top
 
         plot_plan_top(env, scenario, result, out / "plan_top.png")
         plot_plan_3d(env, scenario, result, out / "plan_3d.png")
@@ -859,12 +860,9 @@ def _cmd_run(args) -> int:
     mission_doc = {"arrival_times": result.arrival_times, "reached": result.reached}
     written += _write_mission_files(out, plan_doc, tracks, mission_doc)
     if not args.no_figures:
-        from auvfleet.viz.mission_figures import (
-            plot_mission_3d,
-            plot_mission_timeline,
-            plot_mission_top,
-        )
-        from auvfleet.viz.plan_figures import auv_colours
+        from auvfleet.viz import auv_colours
+        from auvfleet.viz.mission_figures import plot_mission_3d, plot_mission_top
+        from auvfleet.viz.mission_timeline import plot_mission_timeline
 
         figures = [out / n for n in ("mission_top.png", "mission_3d.png", "mission_timeline.png")]
         plot_mission_top(env, scenario, result, figures[0])

@@ -20,17 +20,19 @@ _EXPORTS = {
     ),
     "auvfleet.viz.plan_figures": (
         "PlanFigureInfo",
-        "auv_colours",
-        "convergence_figure",
-        "convergence_many_figure",
-        "fitness_yscale",
         "plan_3d_figure",
         "plan_top_figure",
-        "plot_convergence",
-        "plot_convergence_many",
         "plot_plan_3d",
         "plot_plan_top",
     ),
+    "auvfleet.viz.convergence_figures": (
+        "convergence_figure",
+        "convergence_many_figure",
+        "plot_convergence",
+        "plot_convergence_many",
+    ),
+    # Shared by every figure: the AUVs' colours, and the fitness axes' log/linear rule.
+    "auvfleet.viz._figure": ("auv_colours", "fitness_yscale"),
 }
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
 

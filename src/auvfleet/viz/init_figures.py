@@ -7,8 +7,9 @@ seamount tops and the AUVs' starts and goals; the CPB panel adds the Voronoi rid
 obstacles and the critical channels (:mod:`auvfleet.planning.channels`) the injected
 particles were routed through. Each panel's title names the method and its measures.
 
-The conventions are those of :mod:`auvfleet.viz.environment_figures`, whose drawing helpers
-are reused: a private :class:`~matplotlib.figure.Figure` with its own
+The scene is drawn by :mod:`auvfleet.viz._scene`, as in the environment figure, and the
+conventions are those of :mod:`auvfleet.viz._figure`: a private
+:class:`~matplotlib.figure.Figure` with its own
 :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg` (never pyplot), cmocean ``deep``
 for depth, the AUV colours of the other figures, and PNGs written atomically (a temporary
 sibling, then :func:`os.replace`). Frame and units: docs/model.md (ENU, metres; depth = z_max − z).
@@ -25,10 +26,8 @@ import numpy as np
 from matplotlib import patheffects
 from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
 from numpy.typing import ArrayLike
 
 from auvfleet.environment.environment import Environment
@@ -43,17 +42,9 @@ from auvfleet.planning.problem import fleet_settings
 from auvfleet.planning.resolution import path_resolution
 from auvfleet.scenario.load import LoadedScenario
 from auvfleet.scenario.model import Scenario
-from auvfleet.viz.environment_figures import (
-    _AUV_COLOURS,
-    _CUBOID_EDGE,
-    _CUBOID_FACE,
-    _CYLINDER_EDGE,
-    _CYLINDER_FACE,
-    DPI,
-    _draw_top_view,
-    _finish,
-    cmocean,
-)
+from auvfleet.viz._figure import DPI, TEXT_HALO, finish, scenario_of
+from auvfleet.viz._scene import depth_scale, draw_top_view, solid_legend_handles
+from auvfleet.viz.palette import AUV_COLOURS
 
 __all__ = ["InitFigureInfo", "init_scatter_figure", "plot_init_scatter"]
 
@@ -66,7 +57,6 @@ CHANNEL_PANELS = ("cpb",)
 _CHANNEL = "#39ff14"  # critical channel: bright green, haloed, reads on every depth colour
 _RIDGE = "white"  # other Voronoi ridges between obstacles
 _CHANNEL_HALO = [patheffects.Stroke(linewidth=4.6, foreground="0.1"), patheffects.Normal()]
-_TEXT_HALO = [patheffects.withStroke(linewidth=2.5, foreground="white", alpha=0.85)]
 
 
 @dataclass(frozen=True)
@@ -150,7 +140,7 @@ def plot_init_scatter(
     fig, info = init_scatter_figure(
         env, scenario, populations, channels=channels, injected=injected, measures=measures
     )
-    return _finish(fig, info, path)
+    return finish(fig, info, path)
 
 
 def init_scatter_figure(
@@ -171,8 +161,7 @@ def init_scatter_figure(
     info : InitFigureInfo
         ``path`` is None.
     """
-    if isinstance(scenario, LoadedScenario):
-        scenario = scenario.scenario
+    scenario = scenario_of(scenario)
     if not populations:
         raise ValueError("populations must name at least one method")
     n_auvs = len(scenario.auvs)
@@ -201,10 +190,7 @@ def init_scatter_figure(
             altitude_min=float(np.max(settings.altitude_min)),
         )
 
-    z_top = float(env.bounds[2, 1])
-    depth = z_top - env.terrain.heights
-    norm = Normalize(float(np.floor(depth.min())), float(np.ceil(depth.max())))
-    cmap = cmocean.cm.deep
+    norm, cmap = depth_scale(env)
     ncols = min(2, len(methods))
     nrows = int(np.ceil(len(methods) / ncols))
     fig = Figure(
@@ -219,14 +205,14 @@ def init_scatter_figure(
     mappable = None
     for k, method in enumerate(methods):
         ax = axes[k // ncols, k % ncols]
-        mappable, _, _ = _draw_top_view(ax, env, scenario, norm, cmap)
+        mappable, _, _ = draw_top_view(ax, env, scenario, norm, cmap)
         X = pops[method]
         knots = X.reshape(X.shape[0], n_auvs, -1, 3)
         rows = np.zeros(X.shape[0], dtype=bool)
         if injected is not None and method in injected:
             rows[np.asarray(list(injected[method]), dtype=np.int64)] = True
         for m in range(n_auvs):
-            col = _AUV_COLOURS[m % len(_AUV_COLOURS)]
+            col = AUV_COLOURS[m % len(AUV_COLOURS)]
             plain = knots[~rows, m]
             ax.scatter(
                 plain[..., 0].ravel(),
@@ -318,7 +304,7 @@ def _draw_channels(ax, channels: CriticalChannels) -> int:
                 textcoords="offset points",
                 fontsize=8,
                 zorder=12,
-                path_effects=_TEXT_HALO,
+                path_effects=TEXT_HALO,
             )
         else:
             ax.plot([x0, x1], [y0, y1], color=_RIDGE, lw=0.9, ls="--", alpha=0.8, zorder=7)
@@ -329,7 +315,7 @@ def _legend_handles(scenario: Scenario, injected: bool, channels: bool) -> list[
     """Legend entries: knots per AUV, injected particles, ridges and channels, solids."""
     handles: list[Artist] = []
     for i, auv in enumerate(scenario.auvs):
-        col = _AUV_COLOURS[i % len(_AUV_COLOURS)]
+        col = AUV_COLOURS[i % len(AUV_COLOURS)]
         handles.append(
             Line2D([], [], ls="", marker="o", ms=5, mfc=col, mec="k", label=f"{auv.name} knots")
         )
@@ -350,8 +336,7 @@ def _legend_handles(scenario: Scenario, injected: bool, channels: bool) -> list[
             Line2D([], [], color="0.5", lw=0.9, ls="--", label="other Voronoi ridge"),
         ]
     handles += [
-        Patch(fc=_CYLINDER_FACE, ec=_CYLINDER_EDGE, label="cylinder (sonar zone)"),
-        Patch(fc=_CUBOID_FACE, ec=_CUBOID_EDGE, label="cuboid (reef)"),
+        *solid_legend_handles(),
         Line2D([], [], ls="", marker="^", ms=8, mfc="w", mec="k", label="seamount top"),
     ]
     return handles

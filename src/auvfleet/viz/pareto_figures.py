@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from auvfleet.viz.environment_figures import _save_png_atomic
+from auvfleet.viz._figure import finish
 
 __all__ = ["ParetoFigureInfo", "plot_pareto"]
 
@@ -108,12 +108,10 @@ def plot_pareto(
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    target = Path(path)
-    _save_png_atomic(fig, target)
-    return ParetoFigureInfo(
+    info = ParetoFigureInfo(
         panels=tuple(panels),
         n_feasible=int(feasible.sum()),
         n_infeasible=int((~feasible).sum()),
         marked={rule: picks[rule] for rule in marks},
-        path=target,
     )
+    return finish(fig, info, path)

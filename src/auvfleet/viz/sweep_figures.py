@@ -3,9 +3,9 @@
 :func:`plot_convergence_bands` draws, per panel, one median best-so-far curve per variant
 (algorithm, parameter value, ablation arm) over its runs, with the band between the 25th
 and the 75th percentile — what the paper's single convergence curves (Figs 6, 7, 20)
-become over many seeds. Same conventions as :mod:`auvfleet.viz.plan_figures`: a private
-Agg figure, fixed algorithm colours, the log/linear axis rule of
-:func:`~auvfleet.viz.plan_figures.fitness_yscale`, an atomic PNG write.
+become over many seeds. Same conventions as :mod:`auvfleet.viz.convergence_figures`: a
+private Agg figure, fixed algorithm colours, the log/linear axis rule of
+:func:`~auvfleet.viz._figure.fitness_yscale`, an atomic PNG write.
 """
 
 from __future__ import annotations
@@ -20,8 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auvfleet.reproduce.stats import convergence_bands
-from auvfleet.viz.environment_figures import DPI, _save_png_atomic
-from auvfleet.viz.plan_figures import _algorithm_colours, fitness_yscale
+from auvfleet.viz._figure import DPI, algorithm_colours, finish, fitness_yscale
 
 __all__ = ["BandFigureInfo", "plot_convergence_bands"]
 
@@ -74,7 +73,7 @@ def plot_convergence_bands(
         start = int(first[0]) if first else 0
         ax = fig.add_subplot((n + 2) // 3, min(n, 3), k + 1)
         keys = {lab: (colour_keys or {}).get(lab, lab) for lab in curves}
-        colours = _algorithm_colours(list(keys.values()))
+        colours = algorithm_colours(list(keys.values()))
         medians = []
         for lab, c in curves.items():
             c = np.asarray(c, dtype=np.float64)
@@ -98,8 +97,4 @@ def plot_convergence_bands(
         runs.append(tuple(len(np.asarray(c)) for c in curves.values()))
     fig.suptitle(f"{title}\nmedian and interquartile band over seeds", fontsize=11)
     info = BandFigureInfo(tuple(titles), tuple(labels), tuple(scales), tuple(runs))
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    _save_png_atomic(fig, target)
-    info.path = target
-    return info
+    return finish(fig, info, path)
