@@ -1,13 +1,14 @@
 """The package data flow: each package imports only those before it.
 
 scenario -> environment -> validation -> planning -> mission -> io / viz -> reproduce ->
-cli (the validator ranks before the planner and the mission, which judge their own output
-with it; it imports neither, so it stays independent of what it judges). Every ``import`` and ``from ... import`` statement of every module under
-``src/auvfleet`` is read from its syntax tree — those inside functions too, which run
-later but still tie the packages together — and one that reaches a package later in the
-flow is a violation. The CLI modules at the top level (``cli*.py``, ``__main__.py``) may
-import anything; ``auvfleet`` itself (``__version__``) and ``auvfleet._atomic`` sit below
-every layer and import nothing of auvfleet. Imports by a name computed at run time
+cli. The validator ranks before the planner and the mission, which judge their own
+output with it; it imports neither, so it stays independent of what it judges. Every
+``import`` and ``from ... import`` statement of every module under ``src/auvfleet`` is
+read from its syntax tree — those inside functions too, which run later but still tie the
+packages together — and one that reaches a package later in the flow is a violation. The
+CLI modules at the top level (``cli*.py``, ``__main__.py``) may import anything;
+``auvfleet`` itself (``__version__``) and ``auvfleet._atomic`` sit below every layer and
+import nothing of auvfleet. Imports by a name computed at run time
 (``importlib.import_module(name)``) are not seen.
 """
 

@@ -173,7 +173,8 @@ def write_plan(args, loaded: LoadedScenario, env, out: Path, result):
     plan_doc = write_plan_json(written[0], result, scenario)
     write_paths_csv(written[1], result, loaded.frame)
     if not args.no_figures:
-        from auvfleet.viz.plan_figures import plot_convergence, plot_plan_3d, plot_plan_top
+        from auvfleet.viz.convergence_figures import plot_convergence
+        from auvfleet.viz.plan_figures import plot_plan_3d, plot_plan_top
 
         plot_plan_top(env, scenario, result, out / "plan_top.png")
         plot_plan_3d(env, scenario, result, out / "plan_3d.png")

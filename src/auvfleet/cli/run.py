@@ -75,12 +75,9 @@ def cmd_run(args) -> int:
     mission_doc = {"arrival_times": result.arrival_times, "reached": result.reached}
     written += write_mission_files(out, plan_doc, tracks, mission_doc)
     if not args.no_figures:
-        from auvfleet.viz.mission_figures import (
-            plot_mission_3d,
-            plot_mission_timeline,
-            plot_mission_top,
-        )
-        from auvfleet.viz.plan_figures import auv_colours
+        from auvfleet.viz import auv_colours
+        from auvfleet.viz.mission_figures import plot_mission_3d, plot_mission_top
+        from auvfleet.viz.mission_timeline import plot_mission_timeline
 
         figures = [out / n for n in ("mission_top.png", "mission_3d.png", "mission_timeline.png")]
         plot_mission_top(env, scenario, result, figures[0])
