@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from auvfleet.reproduce.stats import convergence_bands
+from auvfleet.planning.convergence import convergence_bands
 from auvfleet.viz._figure import DPI, algorithm_colours, finish, fitness_yscale
 
 __all__ = ["BandFigureInfo", "plot_convergence_bands"]

@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from auvfleet.planning.convergence import convergence_bands
 from auvfleet.scenario.load import LoadedScenario
 
 from ..sections import Section, Table
-from ..stats import convergence_bands
 from ..store import StoredTask
 from ..tasks import TaskSpec, scenario_digest
 
