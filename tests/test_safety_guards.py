@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import auvfleet.validation as validation
+import auvfleet.validation.sampling as sampling
 from auvfleet.environment.build import build_environment
 from auvfleet.environment.currents import Vortex, as_gridded
 from auvfleet.environment.obstacles import CylinderSolid
@@ -72,7 +73,7 @@ def test_a_track_a_few_centimetres_below_the_seabed_is_flagged(flat_env):
 def test_sampling_refines_a_coarse_first_pass_to_the_spacing(monkeypatch):
     # A first pass three times too coarse: only the refinement brings the samples to
     # max_spacing.
-    monkeypatch.setattr(validation, "_FIRST_PASS_FRACTION", 3.0)
+    monkeypatch.setattr(sampling, "_FIRST_PASS_FRACTION", 3.0)
     spline = validation.path_spline([[0, 0, 20], [30, 10, 25], [31, 40, 22], [100, 50, 20]])
     for spacing in (0.5, 0.2, 1.3):
         _, points = validation.dense_samples(spline, spacing)
@@ -82,7 +83,7 @@ def test_sampling_refines_a_coarse_first_pass_to_the_spacing(monkeypatch):
 
 
 def test_a_thin_wall_between_coarse_samples_is_found(monkeypatch):
-    monkeypatch.setattr(validation, "_FIRST_PASS_FRACTION", 3.0)
+    monkeypatch.setattr(sampling, "_FIRST_PASS_FRACTION", 3.0)
     env = build_environment(parse_scenario(FLAT + WALL).scenario)
     line = np.array([[10.0, 40.0, 25.0], [43.3, 40.0, 25.0], [76.6, 40.0, 25.0], [110, 40, 25]])
     # The first pass alone (1.5 m apart from x = 10) has no sample in the wall.
