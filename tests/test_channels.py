@@ -6,17 +6,19 @@ import numpy as np
 import pytest
 
 from auvfleet.environment.build import build_environment
-from auvfleet.planning.channels import (
-    ChannelObstacles,
+from auvfleet.planning.channel_injection import (
     adapt_weights,
-    channel_obstacles,
     channel_particles,
     channel_score,
+    route_through_channels,
+)
+from auvfleet.planning.channels import (
+    ChannelObstacles,
+    channel_obstacles,
     critical_channels,
     default_nav_height,
     default_w_safe,
     problem_channels,
-    route_through_channels,
 )
 from auvfleet.planning.problem import problem_from_scenario
 from auvfleet.scenario import load_scenario

@@ -11,7 +11,7 @@ from auvfleet.environment.build import build_environment
 from auvfleet.mission.replan import adapt_replan_weights, replan_remaining
 from auvfleet.mission.simulate import run_mission
 from auvfleet.mission.tracking import ObstacleTracker
-from auvfleet.planning.channels import DEFAULT_WEIGHTS
+from auvfleet.planning.channel_injection import DEFAULT_WEIGHTS
 from auvfleet.planning.problem import problem_from_scenario
 from auvfleet.scenario import load_scenario
 from test_mission import auv, build, open_water, straight_plan

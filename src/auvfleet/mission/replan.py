@@ -19,7 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auvfleet.planning.channels import DEFAULT_WEIGHTS, adapt_weights, route_through_channels
+from auvfleet.planning.channel_injection import (
+    DEFAULT_WEIGHTS,
+    adapt_weights,
+    route_through_channels,
+)
 from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.planning.problem import FleetPathProblem, problem_from_scenario
@@ -120,7 +124,7 @@ def predicted_conflicts(env, t, points, name: str, forecast: PredictedObstacles)
 
 def adapt_replan_weights(problem: FleetPathProblem, weights, eta: float) -> np.ndarray:
     """The channel-score weights for this AUV's next re-plan (§3.1.3): one step of
-    w ← w − η·∂J/∂w (:func:`~auvfleet.planning.channels.adapt_weights`) on ``problem``,
+    w ← w − η·∂J/∂w (:func:`~auvfleet.planning.channel_injection.adapt_weights`) on ``problem``,
     the re-plan just made.
 
     J(w) is the expected fitness (length, energy, safety and the rest of the objective)

@@ -35,7 +35,7 @@ from auvfleet.mission.segmentation import segmentation_indices
 from auvfleet.mission.smoothing import smooth_fleet
 from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
-from auvfleet.planning.channels import DEFAULT_WEIGHTS
+from auvfleet.planning.channel_injection import DEFAULT_WEIGHTS
 from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.plan import PlanResult, full_params, scenario_envelopes
 from auvfleet.scenario.model import Scenario

@@ -116,7 +116,7 @@ def initial_populations(
     ----------
     problem : FleetPathProblem
         The planning problem: box (``lower``, ``upper``), ``n_var``, and what the channel
-        particles need (see :func:`~auvfleet.planning.channels.channel_particles`).
+        particles need (see :func:`~auvfleet.planning.channel_injection.channel_particles`).
     n_particles : int
         P.
     rng : numpy.random.Generator

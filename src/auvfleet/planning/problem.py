@@ -15,12 +15,8 @@ import numpy as np
 
 from auvfleet.environment.environment import Environment
 from auvfleet.planning import _fused
-from auvfleet.planning.channels import (
-    DEFAULT_WEIGHTS,
-    CriticalChannels,
-    problem_channels,
-    route_through_channels,
-)
+from auvfleet.planning.channel_injection import DEFAULT_WEIGHTS, route_through_channels
+from auvfleet.planning.channels import CriticalChannels, problem_channels
 from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.objectives import (
     FleetSettings,
