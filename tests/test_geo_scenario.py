@@ -21,7 +21,8 @@ from matplotlib import cbook
 from scipy.interpolate import RegularGridInterpolator
 
 from auvfleet.environment.build import build_loaded
-from auvfleet.io.vehicle_export import moos_to_geodetic, read_moos_waypoints, read_qgc_plan
+from auvfleet.io.moos_export import moos_to_geodetic, read_moos_waypoints
+from auvfleet.io.qgc_export import read_qgc_plan
 from auvfleet.scenario import load_scenario
 from auvfleet.scenario.bathymetry import write_gebco_netcdf
 from auvfleet.scenario.current_file import write_cmems_netcdf

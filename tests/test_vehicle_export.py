@@ -16,20 +16,18 @@ import numpy as np
 import pyproj
 import pytest
 
-from auvfleet.io.vehicle_export import (
+from auvfleet.io.geojson_export import plan_geojson, write_geojson
+from auvfleet.io.moos_export import (
     MOOS_INDEX_VAR,
     moos_behaviour,
     moos_local,
     moos_to_geodetic,
-    plan_geojson,
-    qgc_plan,
     read_moos_depths,
     read_moos_waypoints,
-    read_qgc_plan,
-    thin_waypoints,
-    write_geojson,
-    write_vehicle_files,
 )
+from auvfleet.io.qgc_export import qgc_plan, read_qgc_plan
+from auvfleet.io.vehicle_export import write_vehicle_files
+from auvfleet.io.waypoints import thin_waypoints
 from auvfleet.scenario.geo import GeoFrame
 
 Z_SURFACE = 200.0

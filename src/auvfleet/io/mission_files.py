@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from auvfleet.io.vehicle_export import plan_geojson, write_geojson, write_vehicle_files
+from auvfleet.io.geojson_export import plan_geojson, write_geojson
+from auvfleet.io.vehicle_export import write_vehicle_files
 from auvfleet.scenario.geo import GeoFrame, document_frame
 
 __all__ = [

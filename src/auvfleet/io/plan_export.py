@@ -18,7 +18,7 @@ from auvfleet.io.atomic import write_csv_atomic, write_text_atomic
 from auvfleet.planning.objectives import ENERGY_UNIT
 from auvfleet.scenario.geo import document_frame
 
-if TYPE_CHECKING:  # the planner is a heavy import for a file writer (vehicle_export uses us)
+if TYPE_CHECKING:  # the planner is a heavy import for a file writer (geojson_export uses us)
     from auvfleet.planning.plan import PlanResult
 
 FORMAT_VERSION = 1
