@@ -12,12 +12,8 @@ from rasterio.transform import Affine
 from rasterio.warp import transform as warp_transform
 from scipy.interpolate import RegularGridInterpolator
 
-from auvfleet.scenario.bathymetry import (
-    BathymetryError,
-    _geodetic_grid,
-    read_bathymetry,
-    write_gebco_netcdf,
-)
+from auvfleet.scenario.bathymetry import BathymetryError, read_bathymetry, write_gebco_netcdf
+from auvfleet.scenario.bathymetry.local_grid import geodetic_grid
 from auvfleet.scenario.geo import GeoFrame
 
 # A 20 km × 15 km domain off Vancouver Island; it spans lat 48.30..48.44, lon -125.60..-125.33.
@@ -76,7 +72,7 @@ def test_lattice_interpolation_of_lat_lon_is_within_a_centimetre():
     frame = GeoFrame(60.0, 5.0)
     x = np.linspace(0.0, 40_000.0, 401)
     y = np.linspace(-5_000.0, 35_000.0, 333)
-    lat, lon = _geodetic_grid(frame, x, y)
+    lat, lon = geodetic_grid(frame, x, y)
     lat_e, lon_e = nodes(frame, x, y)
     err = 111_320.0 * np.hypot(lat - lat_e, (lon - lon_e) * np.cos(np.radians(lat_e)))
     assert err.max() < 0.01
