@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from auvfleet.environment import currents
-from auvfleet.environment.currents import FrozenLambOseenCurrent, LayeredCurrent, Vortex
+from auvfleet.environment import current_kernels
+from auvfleet.environment.currents import LayeredCurrent, Vortex
+from auvfleet.environment.frozen_current import FrozenLambOseenCurrent
 from auvfleet.environment.navier_stokes import lamb_oseen_velocity, lamb_oseen_vorticity
 
 
@@ -22,7 +23,9 @@ def field():
 
 
 def _reference(cur, points, t):
-    return currents._velocity_reference(cur.x, cur.y, cur.layers_z, cur.t, cur.u, cur.v, points, t)
+    return current_kernels._velocity_reference(
+        cur.x, cur.y, cur.layers_z, cur.t, cur.u, cur.v, points, t
+    )
 
 
 def _random_queries(cur, n, rng, spill=0.0):
@@ -116,8 +119,8 @@ def test_serial_and_parallel_kernels_are_bitwise_equal(field):
     points, t = _random_queries(field, 5000, rng, spill=0.2)
     args = (points, t, field._geometry, field.layers_z, field.t, field._uv)
     serial, parallel = np.empty((5000, 3)), np.empty((5000, 3))
-    currents._velocity_range(0, 5000, *args, serial)
-    currents._velocity_parallel(*args, parallel)
+    current_kernels.velocity_range(0, 5000, *args, serial)
+    current_kernels.velocity_parallel(*args, parallel)
     np.testing.assert_array_equal(serial, parallel)
 
 
@@ -456,7 +459,7 @@ def test_reference_weights_are_a_partition_of_unity(field):
     rng = np.random.default_rng(0)
     points, t = _random_queries(field, 200, rng, spill=0.3)
     ones = np.ones_like(field.u)
-    const = currents._velocity_reference(
+    const = current_kernels._velocity_reference(
         field.x, field.y, field.layers_z, field.t, ones, 2 * ones, points, t
     )
     np.testing.assert_allclose(const[:, 0], 1.0, rtol=1e-14)

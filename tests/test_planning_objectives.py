@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from auvfleet.environment.currents import FrozenLambOseenCurrent, Vortex, as_gridded
+from auvfleet.environment.currents import Vortex, as_gridded
 from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 from auvfleet.environment.environment import Environment
+from auvfleet.environment.frozen_current import FrozenLambOseenCurrent
 from auvfleet.environment.obstacles import CylinderSolid, StaticObstacles
 from auvfleet.environment.terrain import Terrain
 from auvfleet.planning.objectives import (

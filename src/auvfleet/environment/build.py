@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from auvfleet.environment.currents import FrozenLambOseenCurrent, LayeredCurrent, Vortex
+from auvfleet.environment.currents import LayeredCurrent, Vortex
 from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 from auvfleet.environment.environment import Environment
+from auvfleet.environment.frozen_current import FrozenLambOseenCurrent
 from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObstacles
 from auvfleet.environment.terrain import SeamountShape, Terrain, grid_axis
 from auvfleet.scenario.model import Scenario

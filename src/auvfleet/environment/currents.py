@@ -8,8 +8,9 @@ flow: a uniform background ``U_l`` plus the flow of a set of Lamb–Oseen vortic
   snapshots, held constant outside the grid, the layers and the snapshot times.
   :meth:`LayeredCurrent.from_navier_stokes` fills it by solving each layer with
   :func:`~auvfleet.environment.navier_stokes.solve_vorticity_periodic`.
-- :class:`FrozenLambOseenCurrent` evaluates the vortices analytically, with no solver:
-  centres carried by the background, cores spreading with time.
+- :class:`~auvfleet.environment.frozen_current.FrozenLambOseenCurrent` evaluates the
+  vortices analytically, with no solver: centres carried by the background, cores
+  spreading with time.
 
 Both answer ``velocity(points, t)`` for points of shape ``(..., 3)`` in the ENU frame
 (x east, y north, z up, metres; t in seconds) and return ``(..., 3)`` velocities [m/s]
@@ -23,28 +24,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auvfleet.environment.current_kernels import flatten_query, velocity_parallel, velocity_range
 from auvfleet.environment.navier_stokes import (
-    lamb_oseen_velocity,
     lamb_oseen_vorticity,
-    snapshot_times,
     solve_vorticity_periodic,
 )
 
-__all__ = ["FrozenLambOseenCurrent", "LayeredCurrent", "Vortex"]
+__all__ = ["LayeredCurrent", "Vortex", "as_gridded", "check_box", "layer_setup"]
 
 # Below this many points, waking the worker threads costs more than it saves; on a shared
 # machine the wake-up can take milliseconds.
 _PARALLEL_MIN_POINTS = 8192
-# Points per task of the parallel kernel.
-_CHUNK = 1024
-
-# max over s of (1 − exp(−s²))/s, reached at s ≈ 1.1209: the peak azimuthal speed of a
-# Lamb–Oseen vortex is this times Γ/(2π a). Rounded up so that bounds built on it hold.
-_LAMB_OSEEN_PEAK = 0.63818
 
 
 @dataclass(frozen=True)
@@ -93,7 +86,7 @@ class _LayerVortices:
     core_radii: NDArray[np.float64]
 
 
-def _layer_setup(
+def layer_setup(
     layers_z: ArrayLike, backgrounds: ArrayLike, vortices: Sequence[Vortex]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[_LayerVortices]]:
     """Validate the layer description and sort the vortices into their layers."""
@@ -125,167 +118,11 @@ def _layer_setup(
     return zs, bg, groups
 
 
-def _check_box(name: str, interval: ArrayLike) -> tuple[float, float]:
+def check_box(name: str, interval: ArrayLike) -> tuple[float, float]:
     lo, hi = (float(c) for c in interval)
     if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
         raise ValueError(f"{name} must be an interval (min, max) with max > min, got {interval}")
     return lo, hi
-
-
-def _flatten_query(points: ArrayLike, t: ArrayLike):
-    """Points as a C-contiguous (N, 3) array and t as (1,) (shared) or (N,) (per point)."""
-    pts = np.asarray(points, dtype=np.float64)
-    if pts.ndim < 1 or pts.shape[-1] != 3:
-        raise ValueError(f"points must have shape (..., 3), got {pts.shape}")
-    lead = pts.shape[:-1]
-    flat = np.ascontiguousarray(pts.reshape(-1, 3))
-    times = np.asarray(t, dtype=np.float64)
-    try:
-        np.broadcast_to(times, lead)
-    except ValueError:
-        raise ValueError(
-            f"t of shape {times.shape} does not broadcast to the points' shape {lead}"
-        ) from None
-    if times.size == 1:
-        tq = times.reshape(1).copy()
-    else:
-        tq = np.ascontiguousarray(np.broadcast_to(times, lead)).reshape(-1)
-    return flat, tq, lead
-
-
-def _bracket_numpy(nodes: NDArray[np.float64], q: NDArray[np.float64]):
-    """Lower and upper node index and weight of the upper node, clamped to the node range."""
-    n = nodes.size
-    if n == 1:
-        zero = np.zeros(q.shape, dtype=np.int64)
-        return zero, zero, np.zeros(q.shape)
-    k0 = np.clip(np.searchsorted(nodes, q, side="right") - 1, 0, n - 2)
-    w = np.clip((q - nodes[k0]) / (nodes[k0 + 1] - nodes[k0]), 0.0, 1.0)
-    return k0, k0 + 1, w
-
-
-# --- the interpolation kernel -----------------------------------------------------------------
-
-
-@numba.njit(cache=True)
-def _bracket(nodes, inv_step, q):  # pragma: no cover - jit
-    n = nodes.shape[0]
-    if n == 1 or q <= nodes[0]:
-        return 0, min(1, n - 1), 0.0
-    if q >= nodes[n - 1]:
-        return n - 2, n - 1, 1.0
-    # Guess the cell as if the nodes were evenly spaced (inv_step = (n − 1)/span), then walk
-    # to the right one: at most a step for snapshot times and typical layers, where a
-    # bisection of random queries costs ~50 ns a point in mispredicted branches.
-    k = min(int((q - nodes[0]) * inv_step), n - 2)
-    while q < nodes[k]:
-        k -= 1
-    while q >= nodes[k + 1]:
-        k += 1
-    return k, k + 1, (q - nodes[k]) / (nodes[k + 1] - nodes[k])
-
-
-@numba.njit(cache=True)
-def _bilerp(uv, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
-    a = (1.0 - ty) * (1.0 - tx)
-    b = (1.0 - ty) * tx
-    c = ty * (1.0 - tx)
-    d = ty * tx
-    u = a * uv[it, iz, iy, ix, 0] + b * uv[it, iz, iy, ix + 1, 0]
-    u += c * uv[it, iz, iy + 1, ix, 0] + d * uv[it, iz, iy + 1, ix + 1, 0]
-    v = a * uv[it, iz, iy, ix, 1] + b * uv[it, iz, iy, ix + 1, 1]
-    v += c * uv[it, iz, iy + 1, ix, 1] + d * uv[it, iz, iy + 1, ix + 1, 1]
-    return u, v
-
-
-@numba.njit(cache=True)
-def _velocity_range(start, stop, pts, tq, geom, zs, ts, uv, out):  # pragma: no cover - jit
-    # The per-point body is written out in the loop on purpose: as a called function (even
-    # inlined) it ran at half the speed. The geometry is unpacked before the loop for the
-    # same reason: read inside it, it is reloaded for every point.
-    x0, inv_dx, y0, inv_dy, inv_dz, inv_dt = geom[0], geom[1], geom[2], geom[3], geom[4], geom[5]
-    ny = uv.shape[2]
-    nx = uv.shape[3]
-    shared_t = tq.shape[0] == 1
-    for i in range(start, stop):
-        px = pts[i, 0]
-        py = pts[i, 1]
-        pz = pts[i, 2]
-        tt = tq[0] if shared_t else tq[i]
-        if np.isnan(px) or np.isnan(py) or np.isnan(pz) or np.isnan(tt):
-            out[i, 0] = np.nan
-            out[i, 1] = np.nan
-            out[i, 2] = np.nan
-            continue
-        # Clamp to the grid: outside it the edge value holds.
-        fx = min(max((px - x0) * inv_dx, 0.0), nx - 1.0)
-        fy = min(max((py - y0) * inv_dy, 0.0), ny - 1.0)
-        ix = min(int(fx), nx - 2)
-        iy = min(int(fy), ny - 2)
-        tx = fx - ix
-        ty = fy - iy
-        iz0, iz1, wz = _bracket(zs, inv_dz, pz)
-        it0, it1, wt = _bracket(ts, inv_dt, tt)
-        u00, v00 = _bilerp(uv, it0, iz0, iy, ix, ty, tx)
-        u01, v01 = _bilerp(uv, it0, iz1, iy, ix, ty, tx)
-        u10, v10 = _bilerp(uv, it1, iz0, iy, ix, ty, tx)
-        u11, v11 = _bilerp(uv, it1, iz1, iy, ix, ty, tx)
-        out[i, 0] = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
-        out[i, 1] = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
-        out[i, 2] = 0.0
-
-
-@numba.njit(cache=True, inline="always")
-def _bilerp_by_node(uvn, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
-    # _bilerp on the (nt, ny, nx, nl, 2) layout: the same products and sums, in the same order.
-    a = (1.0 - ty) * (1.0 - tx)
-    b = (1.0 - ty) * tx
-    c = ty * (1.0 - tx)
-    d = ty * tx
-    u = a * uvn[it, iy, ix, iz, 0] + b * uvn[it, iy, ix + 1, iz, 0]
-    u += c * uvn[it, iy + 1, ix, iz, 0] + d * uvn[it, iy + 1, ix + 1, iz, 0]
-    v = a * uvn[it, iy, ix, iz, 1] + b * uvn[it, iy, ix + 1, iz, 1]
-    v += c * uvn[it, iy + 1, ix, iz, 1] + d * uvn[it, iy + 1, ix + 1, iz, 1]
-    return u, v
-
-
-@numba.njit(cache=True, inline="always")
-def current_at(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
-    """Current (u, v) [m/s] at one point and time, for use inside other numba kernels.
-
-    Same interpolation as :meth:`LayeredCurrent.velocity` (bilinear in x, y, linear in z and
-    t, clamped), on the arrays of :meth:`LayeredCurrent.kernel_arrays`. ``uvn`` is
-    (nt, ny, nx, nl, 2): the layers of a node are adjacent, so the (z, x) corners of a
-    lookup share cache lines, and a lookup clamped in z or t (weight exactly 0 or 1) reads
-    the one layer or snapshot it uses for both ends of its bracket. Otherwise the
-    arithmetic is the velocity kernel's, operation for operation: the values are the same
-    (an end of weight 0 contributes 0·u either way; the stored field is finite).
-    """
-    ny = uvn.shape[1]
-    nx = uvn.shape[2]
-    fx = min(max((px - geom[0]) * geom[1], 0.0), nx - 1.0)
-    fy = min(max((py - geom[2]) * geom[3], 0.0), ny - 1.0)
-    ix = min(int(fx), nx - 2)
-    iy = min(int(fy), ny - 2)
-    tx = fx - ix
-    ty = fy - iy
-    iz0, iz1, wz = _bracket(zs, geom[4], pz)
-    it0, it1, wt = _bracket(ts, geom[5], tt)
-    if wz == 0.0:
-        iz1 = iz0
-    elif wz == 1.0:
-        iz0 = iz1
-    if wt == 0.0:
-        it1 = it0
-    elif wt == 1.0:
-        it0 = it1
-    u00, v00 = _bilerp_by_node(uvn, it0, iz0, iy, ix, ty, tx)
-    u01, v01 = _bilerp_by_node(uvn, it0, iz1, iy, ix, ty, tx)
-    u10, v10 = _bilerp_by_node(uvn, it1, iz0, iy, ix, ty, tx)
-    u11, v11 = _bilerp_by_node(uvn, it1, iz1, iy, ix, ty, tx)
-    u = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
-    v = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
-    return u, v
 
 
 def as_gridded(field) -> LayeredCurrent:
@@ -296,54 +133,9 @@ def as_gridded(field) -> LayeredCurrent:
     return LayeredCurrent(**field.snapshots())
 
 
-@numba.njit(cache=True, parallel=True)
-def _velocity_parallel(pts, tq, geom, zs, ts, uv, out):  # pragma: no cover - jit
-    # Chunks of points go to the threads; each point writes only its own row with the same
-    # code as the serial path, so the result depends neither on the threads nor the path.
-    n = pts.shape[0]
-    for chunk in numba.prange((n + _CHUNK - 1) // _CHUNK):
-        start = chunk * _CHUNK
-        _velocity_range(start, min(n, start + _CHUNK), pts, tq, geom, zs, ts, uv, out)
-
-
 def _inverse_mean_step(nodes: NDArray[np.float64]) -> float:
     """(n − 1)/span of increasing nodes, the kernel's first guess of a cell; 0 for one node."""
     return (nodes.size - 1) / float(nodes[-1] - nodes[0]) if nodes.size > 1 else 0.0
-
-
-def _velocity_reference(
-    x: NDArray[np.float64],
-    y: NDArray[np.float64],
-    layers_z: NDArray[np.float64],
-    t_grid: NDArray[np.float64],
-    u: NDArray[np.float64],
-    v: NDArray[np.float64],
-    points: ArrayLike,
-    t: ArrayLike,
-) -> NDArray[np.float64]:
-    """Plain-numpy twin of :meth:`LayeredCurrent.velocity`, kept for the tests.
-
-    Same semantics, independent code path: every axis is bracketed with ``searchsorted``
-    (the kernel uses index arithmetic on the uniform x, y grid) and the 16 corner values
-    are gathered with fancy indexing.
-    """
-    flat, tq, lead = _flatten_query(points, t)
-    tq = np.broadcast_to(tq, flat.shape[:1])
-    ix0, ix1, wx = _bracket_numpy(x, flat[:, 0])
-    iy0, iy1, wy = _bracket_numpy(y, flat[:, 1])
-    iz0, iz1, wz = _bracket_numpy(layers_z, flat[:, 2])
-    it0, it1, wt = _bracket_numpy(t_grid, tq)
-    out = np.zeros(flat.shape)
-    for comp, field in enumerate((u, v)):
-        acc = np.zeros(flat.shape[0])
-        for it, at in ((it0, 1.0 - wt), (it1, wt)):
-            for iz, az in ((iz0, 1.0 - wz), (iz1, wz)):
-                for iy, ay in ((iy0, 1.0 - wy), (iy1, wy)):
-                    for ix, ax in ((ix0, 1.0 - wx), (ix1, wx)):
-                        acc += at * az * ay * ax * field[it, iz, iy, ix]
-        out[:, comp] = acc
-    out[np.isnan(flat).any(axis=1) | np.isnan(tq)] = np.nan
-    return out.reshape((*lead, 3))
 
 
 def _uniform_axis(name: str, nodes: ArrayLike) -> NDArray[np.float64]:
@@ -509,9 +301,9 @@ class LayeredCurrent:
         of the square by the background re-enters it on the opposite side after travelling
         S. A larger margin reduces both.
         """
-        zs, bg, groups = _layer_setup(layers_z, backgrounds, vortices)
-        x_lo, x_hi = _check_box("domain_x", domain_x)
-        y_lo, y_hi = _check_box("domain_y", domain_y)
+        zs, bg, groups = layer_setup(layers_z, backgrounds, vortices)
+        x_lo, x_hi = check_box("domain_x", domain_x)
+        y_lo, y_hi = check_box("domain_y", domain_y)
         if not (math.isfinite(margin) and margin >= 0.0):
             raise ValueError(f"margin must be non-negative, got {margin}")
         if int(grid) != grid or grid < 8:
@@ -586,13 +378,13 @@ class LayeredCurrent:
         ndarray, shape (..., 3)
             Velocity (u, v, w) [m/s] with w = 0; NaN where a coordinate or the time is NaN.
         """
-        flat, tq, lead = _flatten_query(points, t)
+        flat, tq, lead = flatten_query(points, t)
         out = np.empty(flat.shape)
         inputs = (flat, tq, self._geometry, self.layers_z, self.t, self._uv, out)
         if flat.shape[0] < _PARALLEL_MIN_POINTS:
-            _velocity_range(0, flat.shape[0], *inputs)
+            velocity_range(0, flat.shape[0], *inputs)
         else:
-            _velocity_parallel(*inputs)
+            velocity_parallel(*inputs)
         return out.reshape((*lead, 3))
 
     def kernel_arrays(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
@@ -630,169 +422,4 @@ class LayeredCurrent:
             "t": self.t.copy(),
             "u": np.ascontiguousarray(self.u),
             "v": np.ascontiguousarray(self.v),
-        }
-
-
-class FrozenLambOseenCurrent:
-    """Analytic layered current: background plus Lamb–Oseen vortices, no solver.
-
-    In layer l at time t the velocity is ``U_l + Σ_k u_LO(x − c_k − U_l·t, t)``: each
-    vortex's centre is carried by the layer's background and its core spreads as
-    ``a² = r_c² + 4νt``. Between layers the velocity is linear in z; below the lowest and
-    above the highest layer it is that layer's. Time is clamped to ``[0, duration]``, as the
-    stored field of :class:`LayeredCurrent` is held outside its snapshots.
-
-    Parameters
-    ----------
-    layers_z : array_like, shape (nl,)
-        Strictly increasing layer heights [m].
-    backgrounds : array_like, shape (nl, 2)
-        Uniform background current (U_x, U_y) of each layer [m/s].
-    vortices : sequence of Vortex
-        The vortices; each lives in the layers it names (all when ``layers`` is None).
-    nu : float
-        Eddy viscosity ν [m²/s], non-negative.
-    domain_x, domain_y : tuple of float
-        The domain box (min, max) along x and y [m]; used for :meth:`snapshots`.
-    duration : float
-        Time span covered [s].
-    snapshot_dt : float
-        Spacing of the snapshots that :meth:`snapshots` samples [s].
-    spacing : float, optional
-        Largest node spacing of the :meth:`snapshots` grid [m]; the grid spans the box
-        exactly, so the actual spacing may be slightly smaller.
-
-    Notes
-    -----
-    Unlike the periodic solver this is the free-space solution: no images, no removed net
-    circulation, and no interaction between vortices (each keeps its shape and only drifts
-    with the background). It is the exact solution for a single vortex and a cheap
-    approximation for several well-separated ones.
-    """
-
-    def __init__(
-        self,
-        layers_z: ArrayLike,
-        backgrounds: ArrayLike,
-        vortices: Sequence[Vortex],
-        nu: float,
-        domain_x: tuple[float, float],
-        domain_y: tuple[float, float],
-        duration: float,
-        snapshot_dt: float,
-        spacing: float = 2.0,
-    ) -> None:
-        self.layers_z, self.backgrounds, self._groups = _layer_setup(
-            layers_z, backgrounds, vortices
-        )
-        self.vortices = tuple(vortices)
-        if not (math.isfinite(nu) and nu >= 0.0):
-            raise ValueError(f"nu must be non-negative, got {nu}")
-        self.nu = float(nu)
-        self.domain_x = _check_box("domain_x", domain_x)
-        self.domain_y = _check_box("domain_y", domain_y)
-        if not (math.isfinite(spacing) and spacing > 0.0):
-            raise ValueError(f"spacing must be positive, got {spacing}")
-        self.spacing = float(spacing)
-        self.duration = float(duration)
-        self.snapshot_dt = float(snapshot_dt)
-        self.t = snapshot_times(self.duration, self.snapshot_dt)
-        self.x = self._axis(self.domain_x)
-        self.y = self._axis(self.domain_y)
-        for array in (self.layers_z, self.backgrounds, self.t, self.x, self.y):
-            array.flags.writeable = False
-
-    def _axis(self, interval: tuple[float, float]) -> NDArray[np.float64]:
-        lo, hi = interval
-        count = math.ceil((hi - lo) / self.spacing - 1e-9) + 1
-        return np.linspace(lo, hi, max(count, 2))
-
-    def _layer_velocity(self, layer: int, x, y, t) -> tuple[NDArray, NDArray]:
-        ubg, vbg = self.backgrounds[layer]
-        group = self._groups[layer]
-        x, y, t = np.broadcast_arrays(x, y, t)
-        if group.circulations.size == 0:
-            return np.full(x.shape, ubg), np.full(x.shape, vbg)
-        # Moving the query point back by U·t is the same as moving every centre forward.
-        u, v = lamb_oseen_velocity(
-            x - ubg * t,
-            y - vbg * t,
-            t,
-            group.centers,
-            group.circulations,
-            group.core_radii,
-            self.nu,
-        )
-        return u + ubg, v + vbg
-
-    @property
-    def max_speed(self) -> float:
-        """Upper bound on the current speed [m/s], valid for every query.
-
-        Per layer, ``|U_l| + Σ_k 0.6382·|Γ_k| / (2π r_c,k)``: each vortex peaks at the
-        start, when its core is smallest. Linear blending in z cannot exceed the larger
-        of the two layers.
-        """
-        bounds = []
-        for bg, group in zip(self.backgrounds, self._groups, strict=True):
-            peaks = _LAMB_OSEEN_PEAK * np.abs(group.circulations) / (2.0 * np.pi * group.core_radii)
-            bounds.append(float(np.hypot(*bg)) + float(np.sum(peaks)))
-        return max(bounds)
-
-    def velocity(self, points: ArrayLike, t: ArrayLike = 0.0) -> NDArray[np.float64]:
-        """Current velocity at points and times.
-
-        Parameters
-        ----------
-        points : array_like, shape (..., 3)
-            Positions (x, y, z) [m], any leading shape.
-        t : array_like, optional
-            Time [s]: a scalar, or an array broadcastable to ``points.shape[:-1]``;
-            clamped to ``[0, duration]``.
-
-        Returns
-        -------
-        ndarray, shape (..., 3)
-            Velocity (u, v, w) [m/s] with w = 0; NaN where a coordinate or the time is NaN.
-        """
-        flat, tq, lead = _flatten_query(points, t)
-        tq = np.clip(np.broadcast_to(tq, flat.shape[:1]), 0.0, self.duration)
-        iz0, iz1, wz = _bracket_numpy(self.layers_z, flat[:, 2])
-        out = np.zeros(flat.shape)
-        for layer in range(self.layers_z.size):
-            # With a single layer iz0 = iz1 = 0 and wz = 0, so the weight is 1 everywhere.
-            weight = np.where(iz0 == layer, 1.0 - wz, 0.0) + np.where(iz1 == layer, wz, 0.0)
-            used = weight > 0.0
-            if not np.any(used):
-                continue
-            u, v = self._layer_velocity(layer, flat[used, 0], flat[used, 1], tq[used])
-            out[used, 0] += weight[used] * u
-            out[used, 1] += weight[used] * v
-        out[np.isnan(flat).any(axis=1) | np.isnan(tq)] = np.nan
-        return out.reshape((*lead, 3))
-
-    def snapshots(self) -> dict[str, NDArray[np.float64]]:
-        """The analytic field sampled on the layer grid, in :class:`LayeredCurrent`'s layout.
-
-        Returns
-        -------
-        dict
-            ``x`` (nx,), ``y`` (ny,), ``layers_z`` (nl,) [m], ``t`` (nt,) [s], and ``u``,
-            ``v`` (nt, nl, ny, nx) [m/s], where x, y span the domain box at no more than
-            ``spacing`` and t is every ``snapshot_dt`` up to ``duration``.
-        """
-        shape = (self.t.size, self.layers_z.size, self.y.size, self.x.size)
-        u = np.empty(shape)
-        v = np.empty(shape)
-        gx, gy = np.meshgrid(self.x, self.y)
-        tt = self.t[:, np.newaxis, np.newaxis]
-        for layer in range(self.layers_z.size):
-            u[:, layer], v[:, layer] = self._layer_velocity(layer, gx, gy, tt)
-        return {
-            "x": self.x.copy(),
-            "y": self.y.copy(),
-            "layers_z": np.array(self.layers_z),
-            "t": self.t.copy(),
-            "u": u,
-            "v": v,
         }

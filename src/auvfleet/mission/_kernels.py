@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from auvfleet.environment._grid import _bilinear_at
-from auvfleet.environment.currents import current_at
+from auvfleet.environment.current_kernels import current_at
 from auvfleet.environment.obstacles import _cuboid_sdf, _cylinder_sdf
 
 __all__ = ["best_candidate", "rollout_kernel", "static_at"]
