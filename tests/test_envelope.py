@@ -12,7 +12,12 @@ from auvfleet.environment.build import build_environment
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario.load import parse_scenario
 from auvfleet.validation import Envelope, validate_fleet, validate_trajectories
-from auvfleet.validation.envelope import climb_ratio, path_spline_turns
+from auvfleet.validation.envelope import (
+    climb_ratio,
+    flyable_summary,
+    path_spline_turns,
+    turn_radius,
+)
 from test_validation import of_kind, open_water_env, straight
 
 BAND = Envelope(altitude_min=3.0, altitude_tolerance=0.5, turn_radius=3.0, climb=1.0 / 3.0)
@@ -96,7 +101,58 @@ def test_a_straight_climb_steeper_than_the_vehicle_can_is_reported(env):
         envelopes=[BAND], unflyable_violations=True,
     )  # fmt: skip
     assert gentle.feasible and gentle.flyable["a"]["ok"]
-    assert climb_ratio is not None
+
+
+def test_the_altitude_floor_stays_at_or_above_the_seabed_and_the_defaults_check_nothing():
+    assert BAND.altitude_floor == 2.5
+    # A tolerance wider than the band's lower edge: the floor is the seabed, not below it.
+    assert Envelope(altitude_min=1.0, altitude_tolerance=3.0).altitude_floor == 0.0
+    # Without a band, a finite tolerance alone asks nothing of the altitude.
+    assert Envelope(altitude_tolerance=0.5).altitude_floor == 0.0
+    default = Envelope()
+    assert default.altitude_floor == 0.0 and default.turn_radius == 0.0
+    assert math.isinf(default.climb) and math.isinf(default.altitude_tolerance)
+
+
+def test_flyable_up_to_and_including_the_limits():
+    limits = Envelope(turn_radius=3.0, climb=0.5)
+    at_limits = flyable_summary(np.array([5.0, 3.0, np.inf]), np.array([0.1, 0.5]), limits)
+    assert at_limits == {
+        "min_turn_radius": 3.0,
+        "turn_radius_limit": 3.0,
+        "max_climb": 0.5,
+        "climb_limit": 0.5,
+        "ok": True,
+    }
+    assert not flyable_summary(np.array([2.999]), np.array([0.0]), limits)["ok"]
+    assert not flyable_summary(np.array([5.0]), np.array([0.501]), limits)["ok"]
+    nothing = flyable_summary(np.zeros(0), np.zeros(0), limits)
+    assert math.isinf(nothing["min_turn_radius"]) and nothing["max_climb"] == 0.0
+    assert nothing["ok"]
+    # The default envelope flies anything.
+    assert flyable_summary(np.array([0.01]), np.array([1.0]), Envelope())["ok"]
+    with pytest.raises(AttributeError):
+        limits.climb = 1.0  # frozen: one AUV's limits cannot drift during a check
+
+
+def test_turn_radius_and_climb_are_exact_on_a_helix():
+    """A helix of radius 40 m rising 10 m per radian turns at 40 m and climbs at
+    10 / hypot(40, 10) everywhere, whichever way its tangent points."""
+    from scipy.interpolate import CubicSpline
+
+    theta = np.linspace(0.0, 4.0 * np.pi, 97)
+    helix = np.column_stack([40.0 * np.cos(theta), 40.0 * np.sin(theta), 10.0 * theta])
+    spline = CubicSpline(theta, helix, axis=0)
+    u = np.linspace(1.0, 4.0 * np.pi - 1.0, 200)
+    np.testing.assert_allclose(turn_radius(spline, u), 40.0, rtol=2e-3)
+    np.testing.assert_allclose(climb_ratio(spline, u), 10.0 / math.hypot(40.0, 10.0), rtol=2e-3)
+    # The same helix traced slowly (|p'| = 0.04 m per unit of u): the same geometry.
+    slow = CubicSpline(1000.0 * theta, helix, axis=0)
+    np.testing.assert_allclose(turn_radius(slow, 1000.0 * u), 40.0, rtol=2e-3)
+    # A straight vertical climb has no horizontal turn, and climbs at 1.
+    vertical = CubicSpline([0.0, 1.0], [[5.0, 5.0, 0.0], [5.0, 5.0, 9.0]], axis=0)
+    assert np.isposinf(turn_radius(vertical, u / u.max())).all()
+    np.testing.assert_allclose(climb_ratio(vertical, u / u.max()), 1.0)
 
 
 HILL = """
