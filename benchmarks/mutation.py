@@ -93,12 +93,20 @@ def run(cmd: list[str], cwd: Path) -> None:
 
 def prepare(module: str, workdir: Path, warm: bool) -> Path:
     """Copy src/ and tests/ to ``workdir`` and write the full cosmic-ray config there."""
+    # Keep the numba cache of an earlier session: its kernels are keyed on the source files'
+    # paths and stamps, which the copies below keep (copy2), so only changed files recompile.
+    cache, kept = workdir / "numba-cache", workdir.parent / f".{workdir.name}-numba-cache"
+    if cache.exists():
+        shutil.rmtree(kept, ignore_errors=True)
+        cache.rename(kept)
     if workdir.exists():
         shutil.rmtree(workdir)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
     for folder in ("src", "tests"):
         shutil.copytree(REPO / folder, workdir / folder, ignore=ignore)
     shutil.copy2(REPO / "pyproject.toml", workdir / "pyproject.toml")
+    if kept.exists():
+        kept.rename(cache)
     return write_config(module, workdir, warm)
 
 
@@ -190,7 +198,10 @@ def serve(workdir: Path, pytest_args: list[str], timeout: float) -> None:
 
                 os._exit(int(pytest.main(args)))
             _, status = os.waitpid(pid, 0)
-            conn.sendall(f"{os.waitstatus_to_exitcode(status)}\n".encode())
+            try:
+                conn.sendall(f"{os.waitstatus_to_exitcode(status)}\n".encode())
+            except BrokenPipeError:  # cosmic-ray timed the client out and killed it
+                pass
 
 
 def client(sock_path: str, pytest_args: list[str]) -> int:
@@ -254,14 +265,25 @@ def skip_outside_scope(workdir: Path, module: str) -> None:
                 )
 
 
-def reopen_survivors(workdir: Path) -> None:
-    """Copy tests/ again and forget the survivors' results, so that exec runs them again."""
+def reopen_survivors(module: str, workdir: Path) -> None:
+    """Copy tests/ again and forget the results of the survivors not listed as equivalent,
+    so that exec runs them again."""
     shutil.rmtree(workdir / "tests")
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(REPO / "tests", workdir / "tests", ignore=ignore)
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome
+
+    equivalent = equivalents(module)
+    with use_db(str(workdir / "session.sqlite"), WorkDB.Mode.open) as db:
+        again = [
+            item.job_id
+            for item, result in db.completed_work_items
+            if result.test_outcome == TestOutcome.SURVIVED and mutant_name(item) not in equivalent
+        ]
     with sqlite3.connect(workdir / "session.sqlite") as db:
-        count = db.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'").rowcount
-    print(f"{count} survivors to run again")
+        db.executemany("DELETE FROM work_results WHERE job_id = ?", [(j,) for j in again])
+    print(f"{len(again)} survivors to run again")
 
 
 def equivalents(module: str) -> dict[str, str]:
@@ -342,7 +364,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"no config benchmarks/mutation/{args.module}.toml")
     workdir = args.workdir or Path("/tmp/auvfleet-mutation") / args.module
     if args.rerun_survivors:
-        reopen_survivors(workdir)
+        reopen_survivors(args.module, workdir)
         config = write_config(args.module, workdir, warm=not args.cold)
     elif not args.report:
         config = prepare(args.module, workdir, warm=not args.cold)
@@ -354,6 +376,7 @@ def main(argv: list[str] | None = None) -> int:
         if not args.cold:
             settings = tomllib.loads(config.read_text())["cosmic-ray"]
             pytest_args = settings["test-command"].partition(" --client ")[2].split()[1:]
+            (workdir / SOCKET).unlink(missing_ok=True)  # a stale one from an earlier run
             serve_cmd = [sys.executable, __file__, "--serve", str(workdir)]
             server = subprocess.Popen([*serve_cmd, str(settings["timeout"]), *pytest_args])
             while not (workdir / SOCKET).exists():

@@ -348,3 +348,18 @@ def test_seabed_keeps_the_altitude_floor_and_margin(open_scene):
     np.testing.assert_array_equal(admissible, keeps)
     decision = _step(env, state, limits, dwa.Hazards.none(cfg.horizon), [], cfg)
     assert (decision.rollout[:, 2] - 2.0).min() >= floor - 1e-9
+
+
+def test_the_domain_box_binds_admissibility(open_scene):
+    """Heading at the east wall (x = 120 m) from 6.5 m away: a candidate is admissible
+    exactly when its rollout stays inside the domain."""
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([113.5, 40.0, 25.0]), 0.0, speed=1.5)
+    r, admissible = _candidates(env, state, limits, dwa.Hazards.none(cfg.horizon), [], cfg)
+    keeps = r.positions[..., 0].max(axis=1) <= 120.0 + 1e-9
+    assert np.any(~keeps) and keeps.any()
+    np.testing.assert_array_equal(admissible, keeps)
+    decision = _step(env, state, limits, dwa.Hazards.none(cfg.horizon), [], cfg)
+    assert decision.rollout[:, 0].max() <= 120.0 + 1e-9

@@ -4,6 +4,7 @@ lower edge, and what the vehicle cannot fly at cruise speed is measured and repo
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -110,8 +111,13 @@ def test_the_altitude_floor_stays_at_or_above_the_seabed_and_the_defaults_check_
     # Without a band, a finite tolerance alone asks nothing of the altitude.
     assert Envelope(altitude_tolerance=0.5).altitude_floor == 0.0
     default = Envelope()
-    assert default.altitude_floor == 0.0 and default.turn_radius == 0.0
-    assert math.isinf(default.climb) and math.isinf(default.altitude_tolerance)
+    assert default == Envelope(0.0, math.inf, 0.0, math.inf) and default.altitude_floor == 0.0
+
+
+def test_an_auvs_envelope_starts_at_its_bands_lower_edge():
+    auv = SimpleNamespace(altitude=(3.0, 15.0), turn_radius=4.0, climb_limit=0.3)
+    assert Envelope.of_auv(auv, 0.5) == Envelope(3.0, 0.5, 4.0, 0.3)
+    assert Envelope.of_auv(auv, 0.5).altitude_floor == 2.5
 
 
 def test_flyable_up_to_and_including_the_limits():
@@ -149,10 +155,30 @@ def test_turn_radius_and_climb_are_exact_on_a_helix():
     # The same helix traced slowly (|p'| = 0.04 m per unit of u): the same geometry.
     slow = CubicSpline(1000.0 * theta, helix, axis=0)
     np.testing.assert_allclose(turn_radius(slow, 1000.0 * u), 40.0, rtol=2e-3)
+    climb = 10.0 / math.hypot(40.0, 10.0)
+    np.testing.assert_allclose(climb_ratio(slow, 1000.0 * u), climb, rtol=2e-3)
     # A straight vertical climb has no horizontal turn, and climbs at 1.
     vertical = CubicSpline([0.0, 1.0], [[5.0, 5.0, 0.0], [5.0, 5.0, 9.0]], axis=0)
     assert np.isposinf(turn_radius(vertical, u / u.max())).all()
     np.testing.assert_allclose(climb_ratio(vertical, u / u.max()), 1.0)
+    # A vehicle holding its position neither climbs nor turns.
+    still = CubicSpline([0.0, 1.0], [[5.0, 5.0, 3.0], [5.0, 5.0, 3.0]], axis=0)
+    np.testing.assert_array_equal(climb_ratio(still, u / u.max()), 0.0)
+    assert np.isposinf(turn_radius(still, u / u.max())).all()
+
+
+def test_path_spline_turns_covers_the_whole_path():
+    # A quarter turn of radius 5 m, 90 m straight on, and another quarter turn.
+    a = np.linspace(0.0, np.pi / 2.0, 5)
+    first = np.column_stack([5.0 * np.sin(a), 5.0 - 5.0 * np.cos(a), np.zeros(a.size)])
+    straight_on = np.column_stack([np.full(10, 5.0), np.linspace(15.0, 105.0, 10), np.zeros(10)])
+    last = np.column_stack([10.0 - 5.0 * np.cos(a), 110.0 + 5.0 * np.sin(a), np.zeros(a.size)])
+    cp = np.concatenate([first, straight_on, last])
+    radius = path_spline_turns(cp, n=501)
+    assert radius.shape == (501,) and path_spline_turns(cp).shape == (2001,)
+    assert radius[:30].min() < 10.0  # the first turn
+    assert radius[200:300].min() > 50.0  # the straight
+    assert radius[-30:].min() < 10.0  # the last turn
 
 
 HILL = """

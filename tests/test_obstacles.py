@@ -181,8 +181,12 @@ def test_nearest_solid_is_indexed_cylinders_first():
         obstacles.clearance_each(pts.reshape(2, 2, 3)), each.reshape(2, 2, 4)
     )
     # Equally near two solids: the first in scenario order, so reports name the same one.
-    twin = StaticObstacles([CYL, CYL])
-    assert twin.clearance_and_nearest(np.array([19.0, -5.0, 5.0]))[1] == 0
+    assert StaticObstacles([CYL, CYL]).clearance_and_nearest(np.array([19.0, -5.0, 5.0]))[1] == 0
+    north_of_reef = np.array([24.0, 8.0, 3.0])  # 3 m from the reef, and from "bell" below
+    assert StaticObstacles([], [CUB, CUB]).clearance_and_nearest(north_of_reef)[1] == 0
+    bell = CylinderSolid("bell", (24.0, 14.0), 3.0, 9.0)
+    clearance, nearest = StaticObstacles([bell], [CUB]).clearance_and_nearest(north_of_reef)
+    assert clearance == 3.0 and nearest == 0
 
 
 def test_solids_are_frozen():
@@ -197,6 +201,7 @@ def test_no_solids_no_nearest():
     assert np.isposinf(clearance).all()
     np.testing.assert_array_equal(nearest, [-1, -1, -1])
     assert StaticObstacles().clearance_each(np.zeros((2, 5, 3))).shape == (2, 5, 0)
+    assert StaticObstacles().clearance_each(np.zeros((4, 3))).shape == (4, 0)
 
 
 def test_large_queries_give_the_same_clearance():
