@@ -1,13 +1,18 @@
 """Mutation testing of the safety-critical modules with cosmic-ray (issue 15 point 5).
 
-    python benchmarks/mutation.py obstacles            # init, filter, exec, report
-    python benchmarks/mutation.py obstacles --report   # the table row of a finished session
+    python benchmarks/mutation.py obstacles                     # init, filter, exec, report
+    python benchmarks/mutation.py obstacles --rerun-survivors   # after adding tests
+    python benchmarks/mutation.py obstacles --report            # the table row again
 
 One session per module, configured by ``benchmarks/mutation/<module>.toml`` (the module's
-path, the tests that exercise it, the timeout). The source and tests are copied to a scratch
-folder first (``--workdir``, default ``/tmp/auvfleet-mutation/<module>``), because cosmic-ray
-mutates the file on disk for each mutant; the checkout is never touched. The tests run with
-``NUMBA_DISABLE_JIT=1`` so that the mutated Python is what runs, not a cached kernel.
+path, the tests that exercise it, the timeout, optionally a ``[scope]`` of functions). The
+source and tests are copied to a scratch folder first (``--workdir``, default
+``/tmp/auvfleet-mutation/<module>``), because cosmic-ray mutates the file on disk for each
+mutant; the checkout is never touched. A module with numba kernels is tested with
+``NUMBA_DISABLE_JIT=1``, so that the mutated Python is what runs, not a cached kernel; one
+without runs with the JIT on and a session-wide ``NUMBA_CACHE_DIR`` (a kernel's cache entry
+is keyed on its own source file, never the mutated one). The test command goes through a
+warm runner (see ``serve``) unless ``--cold``.
 
 The operators are one mutant per site, as mutmut makes them (``+`` -> ``-``, ``<`` -> ``<=``,
 ...), plus the reversed comparisons (``<`` -> ``>``), which is what a margin check written
