@@ -150,6 +150,7 @@ def best_candidate(
     dt,
     collab_weight,
     d_floor,
+    stop,  # bool: a goal to stop at, whose bearing matters less as it comes near
 ):  # pragma: no cover - jit
     """Index of the admissible candidate of least weighted, normalised cost (−1 if none).
 
@@ -177,7 +178,10 @@ def best_candidate(
         gz = goal[2] - end[c, 2]
         err = (head_end[c] - bearing) % (2.0 * math.pi)
         err = min(err, 2.0 * math.pi - err)
-        left = max(math.sqrt(gx * gx + gy * gy + gz * gz), d_floor)
+        dist = math.sqrt(gx * gx + gy * gy + gz * gz)
+        if stop:
+            err *= min(1.0, dist / reach)
+        left = max(dist, d_floor)
         costs[0, c] = err / math.pi + left / reach
         costs[1, c] = max(1.0 / (max(d_min[c], 0.0) + eps) - cut, 0.0)
         smooth = 0.0

@@ -243,8 +243,8 @@ def sample_controls(
 
 
 @functools.lru_cache(maxsize=256)
-def _cached_targets(lo, hi, samples, levels, yaw_step, cruise) -> np.ndarray:
-    out = sample_controls(np.array(lo), np.array(hi), samples, levels, yaw_step, (cruise,), (0.0,))
+def _cached_targets(lo, hi, samples, levels, yaw_step, speeds) -> np.ndarray:
+    out = sample_controls(np.array(lo), np.array(hi), samples, levels, yaw_step, speeds, (0.0,))
     out.flags.writeable = False
     return out
 
@@ -467,22 +467,6 @@ def dwa_step(
     # acceleration limits (decision, docs/decisions.md): a vehicle at rest in a current
     # can then see that speeding up takes it clear, which a control held from the
     # one-step window cannot show. The control applied now is always in that window.
-    lo, hi = dynamic_window(state, limits, dt, steps)
-    yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
-    # The cruise speed and straight ahead are always candidates. With the scenarios'
-    # limits the horizon's window is the whole control range, so the set repeats from
-    # step to step and is cached.
-    targets = _cached_targets(
-        tuple(lo.tolist()),
-        tuple(hi.tolist()),
-        cfg.samples,
-        cfg.vertical_levels,
-        round(yaw_step, 12),
-        float(limits.cruise_speed),
-    )
-    r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
-    slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
-    admissible = slack.total >= 0.0
     # The reference speed of the energy term: the cruise speed, or less where the local
     # goal is steeper than the vertical speed limit allows at cruise (the global path is
     # not planned with that limit): at v = w_max·Δh/|Δz| the vehicle reaches the goal's
@@ -505,6 +489,27 @@ def dwa_step(
     if dz > 1e-9:
         run = dh + reach if passing else dh
         v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * run / dz))
+    lo, hi = dynamic_window(state, limits, dt, steps)
+    yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
+    # The cruise speed, the reference speed (to 0.05 m/s) and straight ahead are always
+    # candidates: without the reference speed, a vehicle at rest 2.7 m from its last goal
+    # had only 0 and 1 m/s below cruise, the one short of the goal and the other past it,
+    # and stayed at rest. With the scenarios' limits the horizon's window is the whole
+    # control range, so the set repeats from step to step and is cached.
+    speeds = (float(limits.cruise_speed),)
+    if v_ref < limits.cruise_speed - 0.025:
+        speeds += (round(v_ref / 0.05) * 0.05,)
+    targets = _cached_targets(
+        tuple(lo.tolist()),
+        tuple(hi.tolist()),
+        cfg.samples,
+        cfg.vertical_levels,
+        round(yaw_step, 12),
+        speeds,
+    )
+    r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
+    slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
+    admissible = slack.total >= 0.0
     theta = cfg.theta_safe * (1.0 + density_ratio)
     coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
     # What the vehicle would choose if the moving obstacles were not there: the candidate
@@ -554,18 +559,10 @@ def dwa_step(
     #   charge every turn the route needs;
     # - energy: ∫ k1 (v − V)² + k2 ω² dt — ∫ k1 v² alone rewards stopping;
     # - collaborative (neighbours in the trigger band): Σ 1/d² + ‖v_i − v_j‖ / v_max.
-    # The goal term reads each rollout where it is judged: at its end, or — for a goal to
-    # stop at — where it comes closest to it. Read at the end, every rollout that moved
-    # went past a goal nearer than the least speed's reach and saw it behind: a vehicle
-    # at rest 2.7 m from its last goal chose to stay at rest, for good.
-    k_goal = np.full(P.shape[0], steps - 1)
-    if not passing:
-        k_goal = np.argmin(_norm(P - goal), axis=1)
-    rows = np.arange(P.shape[0])
     score = functools.partial(
         best_candidate,
-        np.ascontiguousarray(P[rows, k_goal]),
-        np.ascontiguousarray(r.headings[rows, k_goal]),
+        np.ascontiguousarray(P[:, -1]),
+        np.ascontiguousarray(r.headings[:, -1]),
         u,
         slack.d_min,
     )
@@ -587,6 +584,11 @@ def dwa_step(
         # The goal term counts progress up to the reference speed's (kernel's notes):
         # without it, 1.75 and 2 m/s tied with the cruise speed and the speed chattered.
         max(float(_norm(to_goal)) - v_ref * steps * dt, 0.0),
+        # A goal to stop at (the last, or a waiting AUV's start): the heading error counts
+        # in proportion to the distance left, up to the horizon's reach. At full weight,
+        # every rollout that moved went past a goal nearer than the least speed's reach
+        # and saw it behind: a vehicle at rest 2.7 m from its last goal stayed at rest.
+        not passing,
     )
     best = score(admissible, *rest)
     control = r.first[best].copy()
