@@ -39,9 +39,6 @@ FOUNDATION = {"auvfleet", "auvfleet._atomic"}
 #: Imports against the flow that are known and not yet resolved (importer, imported
 #: package), each with why it is still there.
 KNOWN = {
-    # load_scenario's scene checks (a start inside a solid, below the seabed) query the
-    # terrain and solids the environment builds from the scenario.
-    ("auvfleet.scenario.checks", "auvfleet.environment"): "scene checks need the terrain",
     # The sweep figure computes its bands with the reproduction's statistics.
     ("auvfleet.viz.sweep_figures", "auvfleet.reproduce"): "convergence_bands",
 }

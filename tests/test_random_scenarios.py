@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from auvfleet.environment.build import build_loaded, build_obstacles, build_terrain
+from auvfleet.environment.build import build_loaded, build_obstacles, build_terrain, check_loaded
 from auvfleet.environment.random_scenes import (
     KINDS,
     RandomScene,
@@ -24,11 +24,13 @@ SEEDS = range(200)
 
 
 def _load(scene: RandomScene, folder) -> LoadedScenario:
-    """Write the scene's files into ``folder`` and parse it with every check of
-    ``auvfleet scenario validate`` (raises ScenarioError on a problem)."""
+    """Write the scene's files into ``folder``, parse it and check its scene: every check
+    of ``auvfleet scenario validate`` (raises ScenarioError on a problem)."""
     for name, data in scene.files.items():
         (folder / name).write_bytes(data)
-    return parse_scenario(scene.text, source=scene.name, base_dir=folder)
+    loaded = parse_scenario(scene.text, source=scene.name, base_dir=folder)
+    check_loaded(loaded)
+    return loaded
 
 
 def _unblocked(loaded: LoadedScenario) -> list[str]:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from auvfleet.cli import main
+from auvfleet.environment.build import build_loaded, check_loaded
 from auvfleet.scenario import BUILTIN_SCENARIOS, ScenarioError, load_scenario
 from auvfleet.scenario.load import parse_scenario
 
@@ -257,6 +258,35 @@ def test_several_placement_problems_all_reported(small_text, write_scenario, cap
         "auvs[0].start: [5.0, 10.0, 90.0] is outside the domain in z",
         "auvs[1].goal: inside cylinder 'sonar-1'",
     ]
+
+
+def test_placement_is_checked_where_the_environment_is_built(small_text):
+    # The loader sees the fields; the cylinder the start is in shows in the built scene.
+    text = small_text.replace("start = [5.0, 30.0, 30.0]", "start = [60.0, 42.0, 30.0]")
+    loaded = parse_scenario(text)
+    expected = ["auvs[1].start: inside cylinder 'sonar-1'"]
+    for check in (check_loaded, build_loaded):
+        with pytest.raises(ScenarioError) as info:
+            check(loaded)
+        assert info.value.problems == expected
+
+
+def test_a_misplaced_goal_is_exit_2_before_any_output(small_text, write_scenario, capsys):
+    # Checked before the output folder opens: an earlier run's files there stay.
+    path = write_scenario(
+        small_text.replace("goal = [95.0, 70.0, 30.0]", "goal = [95.0, 70.0, 0.5]")
+    )
+    out = path.parent / "out"
+    out.mkdir()
+    manifest = '{"manifest_version": 1, "files": ["old.txt"]}\n'
+    (out / "auvfleet.json").write_text(manifest)
+    (out / "old.txt").write_text("an earlier run")
+    for command in ("env", "plan", "run", "init-quality", "pareto"):
+        assert main([command, str(path), "--out", str(out)]) == 2, command
+        err = capsys.readouterr().err
+        assert err.startswith("auvs[0].goal: below the seabed"), (command, err)
+        assert (out / "auvfleet.json").read_text() == manifest, command
+        assert (out / "old.txt").exists(), command
 
 
 def _file_terrain(small_text: str, name: str) -> str:

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from auvfleet.cli.output import out_dir
+from auvfleet.cli.scenario import load_checked
 from auvfleet.cli.status import EXIT_NOT_SUCCESS, EXIT_OK, UsageError
-from auvfleet.scenario.load import load_scenario
 
 __all__ = ["cmd_pareto", "plan_from_file"]
 
@@ -82,7 +82,7 @@ def cmd_pareto(args) -> int:
     from auvfleet.io.pareto_export import write_pareto, write_picked_plan
     from auvfleet.planning.front import pareto_fleet
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario)
     scenario = loaded.scenario
     algorithm, objectives, params = _choice(args, scenario)
     out = out_dir(args.out, args)

@@ -11,8 +11,9 @@ from pathlib import Path
 from auvfleet.cli.export import write_mission_files
 from auvfleet.cli.output import out_dir
 from auvfleet.cli.progress import progress_printer
+from auvfleet.cli.scenario import load_checked
 from auvfleet.cli.status import EXIT_NOT_SUCCESS, EXIT_OK, UsageError
-from auvfleet.scenario.load import LoadedScenario, load_scenario
+from auvfleet.scenario.load import LoadedScenario
 
 __all__ = [
     "cmd_env",
@@ -39,7 +40,7 @@ def export_environment(env, scenario, out: Path) -> tuple[dict, list[Path]]:
 def _write_environment(args) -> tuple[dict, list[Path], float]:
     from auvfleet.environment.build import build_loaded
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario, seed=args.seed)
     out = out_dir(args.out, args)
     start = time.perf_counter()
     env = build_loaded(loaded, seed=args.seed)
@@ -186,7 +187,7 @@ def write_plan(args, loaded: LoadedScenario, env, out: Path, result):
 def cmd_plan(args) -> int:
     from auvfleet.environment.build import build_loaded
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario)
     choice = planner_choice(args, loaded.scenario)
     out = out_dir(args.out, args)
     env = build_loaded(loaded)
@@ -291,7 +292,7 @@ def cmd_init_quality(args) -> int:
     from auvfleet.planning.optimizers.seeding import injected_count
     from auvfleet.planning.problem import problem_from_scenario
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario)
     scenario = loaded.scenario
     out = out_dir(args.out, args)
     env = build_loaded(loaded)

@@ -8,8 +8,8 @@ import sys
 from auvfleet.cli.jit import announce_compilation
 from auvfleet.cli.output import out_dir
 from auvfleet.cli.progress import SweepProgress
+from auvfleet.cli.scenario import load_checked
 from auvfleet.cli.status import EXIT_INTERRUPTED, EXIT_NOT_SUCCESS, EXIT_OK, UsageError
-from auvfleet.scenario.load import load_scenario
 
 __all__ = ["cmd_reproduce"]
 
@@ -22,7 +22,7 @@ def cmd_reproduce(args) -> int:
     from auvfleet.reproduce.engine import SchedulerError, SweepInterrupted
     from auvfleet.reproduce.run import ReproductionFailed, reproduce
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario)
     out = out_dir(args.out)
     announce_compilation()
     command = shlex.join(["auvfleet", *args.argv])  # for the report's header

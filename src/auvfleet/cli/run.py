@@ -17,8 +17,8 @@ from auvfleet.cli.plan import (
     write_plan,
 )
 from auvfleet.cli.progress import mission_progress
+from auvfleet.cli.scenario import load_checked
 from auvfleet.cli.status import EXIT_NOT_SUCCESS, EXIT_OK
-from auvfleet.scenario.load import load_scenario
 
 __all__ = ["cmd_run"]
 
@@ -34,7 +34,7 @@ def cmd_run(args) -> int:
     from auvfleet.mission.simulate import run_mission
 
     wall0 = time.perf_counter()
-    loaded = load_scenario(args.scenario)
+    loaded = load_checked(args.scenario)
     scenario = loaded.scenario
     choice = planner_choice(args, scenario)
     out = out_dir(args.out, args)

@@ -15,7 +15,19 @@ from auvfleet.scenario.load import (
     load_scenario,
 )
 
-__all__ = ["cmd_scenario", "describe_scenario"]
+__all__ = ["cmd_scenario", "describe_scenario", "load_checked"]
+
+
+def load_checked(spec: str, *, seed: int | None = None) -> LoadedScenario:
+    """:func:`~auvfleet.scenario.load_scenario` and the scene checks its environment build
+    runs (:func:`~auvfleet.environment.build.check_loaded`, on the terrain of ``seed``), so
+    that a start inside a solid or below the seabed is exit 2 before a command writes
+    anything."""
+    from auvfleet.environment.build import check_loaded
+
+    loaded = load_scenario(spec)
+    check_loaded(loaded, seed=seed)
+    return loaded
 
 
 def cmd_scenario(args) -> int:
@@ -27,10 +39,10 @@ def cmd_scenario(args) -> int:
             loaded = load_scenario(name, check=False)
             print(f"{name:12s} {loaded.scenario.description}")
     elif action == "validate":
-        load_scenario(args.file if Path(args.file).exists() else _missing(args.file))
+        load_checked(args.file if Path(args.file).exists() else _missing(args.file))
         print("ok")
     elif action == "show":
-        print(describe_scenario(load_scenario(args.scenario)))
+        print(describe_scenario(load_checked(args.scenario)))
     elif action == "random":
         return _cmd_scenario_random(args)
     return EXIT_OK

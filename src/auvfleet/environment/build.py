@@ -14,6 +14,7 @@ from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 from auvfleet.environment.environment import Environment
 from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObstacles
+from auvfleet.environment.scene_checks import check_scene
 from auvfleet.environment.terrain import SeamountShape, Terrain
 from auvfleet.scenario.model import Scenario
 from auvfleet.scenario.terrain_grid import terrain_axes
@@ -183,10 +184,18 @@ def build_environment(
         Overrides ``scenario.seed``.
     current_snapshots : dict, optional
         The current of ``mode = "file"`` (the loader reads it).
+
+    Raises
+    ------
+    ScenarioError
+        When an AUV starts or ends outside the domain, on land, below the seabed or inside
+        a solid (:mod:`auvfleet.environment.scene_checks`), one line per problem; checked
+        on the terrain and solids built here, before the current and the density field.
     """
     seed = scenario.seed if seed is None else seed
     terrain = build_terrain(scenario, terrain_heights, seed)
     obstacles = build_obstacles(scenario)
+    check_scene(scenario, terrain, obstacles)
     return Environment(
         domain_bounds(scenario),
         terrain,
@@ -199,9 +208,26 @@ def build_environment(
     )
 
 
+def check_loaded(loaded, *, seed: int | None = None) -> None:
+    """Run the scene checks of :func:`build_environment` on a
+    :class:`~auvfleet.scenario.LoadedScenario` without building the rest of its environment:
+    what ``auvfleet scenario validate`` and the commands that check their input before
+    writing anything run.
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`build_environment` does, with the same lines.
+    """
+    scenario = loaded.scenario
+    terrain = build_terrain(scenario, loaded.terrain_heights, seed)
+    check_scene(scenario, terrain, build_obstacles(scenario))
+
+
 def build_loaded(loaded, *, seed: int | None = None) -> Environment:
     """The environment of a :class:`~auvfleet.scenario.LoadedScenario`, with the data
-    files the loader read (terrain heights, the current of ``mode = "file"``)."""
+    files the loader read (terrain heights, the current of ``mode = "file"``); raises
+    :class:`~auvfleet.scenario.ScenarioError` as :func:`build_environment` does."""
     return build_environment(
         loaded.scenario,
         terrain_heights=loaded.terrain_heights,

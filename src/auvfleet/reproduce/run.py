@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
+from auvfleet.environment.build import check_loaded
 from auvfleet.scenario.load import LoadedScenario
 
 from .engine import Progress, SweepInterrupted, SweepReport, run_sweep
@@ -104,6 +105,9 @@ def reproduce(
 
     Raises
     ------
+    ScenarioError
+        When ``loaded`` places an AUV outside its scene (on land, below the seabed, inside
+        a solid, ...), before any task runs: the tasks build the environment in the workers.
     ReproductionFailed
         When a task fails: nothing is summarised (the tables would be partial), the
         exception names the failed tasks and why, and the finished tasks stay stored for
@@ -113,6 +117,7 @@ def reproduce(
     """
     if experiment not in CHOICES:
         raise ValueError(f"experiment: unknown {experiment!r} (choose from {', '.join(CHOICES)})")
+    check_loaded(loaded)
     t0 = time.perf_counter()
     names = list(EXPERIMENTS) if experiment == "all" else [experiment]
     setup = Setup(loaded, tuple(int(s) for s in seeds), particles, iterations)

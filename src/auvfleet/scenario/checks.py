@@ -1,7 +1,10 @@
-"""Checks of a scenario that need its resolved terrain and solids.
+"""Checks of a scenario as a whole that its data model alone can answer.
 
-Field-by-field checks live in :mod:`auvfleet.scenario.model`; these ones look at the scene:
-where the AUVs start and end, whether names are unique, whether layer indices exist.
+Field-by-field checks live in :mod:`auvfleet.scenario.model`; these ones look across
+fields: whether names are unique, whether layer indices exist, whether the optimizers'
+parameters are known, whether the AUVs start far enough apart and the moving obstacles
+stay inside the domain. Where the AUVs start and end relative to the seabed and the solids
+needs the resolved scene; :mod:`auvfleet.environment.scene_checks` checks that.
 """
 
 from __future__ import annotations
@@ -10,7 +13,6 @@ import math
 
 import numpy as np
 
-from auvfleet.environment.build import build_obstacles, build_terrain, domain_bounds
 from auvfleet.scenario.model import Scenario
 from auvfleet.scenario.optimizer_params import OPTIMIZER_PARAMS, coerce_param
 
@@ -53,8 +55,23 @@ def _algorithm_problems(scenario: Scenario) -> list[str]:
     return problems
 
 
-def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = None) -> list[str]:
-    """Every problem of ``scenario`` that only the resolved scene shows, one line each."""
+def outside_domain(scenario: Scenario, point, path: str) -> str | None:
+    """The problem of ``point`` (x, y, z) [m] at field ``path`` lying outside the domain
+    box, naming the axes; None if it lies inside."""
+    d = scenario.domain
+    p = np.asarray(point, dtype=np.float64)
+    outside = [
+        axis
+        for axis, k, (low, high) in zip("xyz", range(3), (d.x, d.y, d.z), strict=True)
+        if not low <= p[k] <= high
+    ]
+    if outside:
+        return f"{path}: {p.tolist()} is outside the domain in {', '.join(outside)}"
+    return None
+
+
+def scenario_problems(scenario: Scenario) -> list[str]:
+    """Every problem of ``scenario`` across its fields, one line each (see the module)."""
     problems: list[str] = []
     problems += _duplicates([a.name for a in scenario.auvs], "auvs")
     problems += _duplicates([o.name for o in scenario.dynamic.obstacles], "dynamic.obstacles")
@@ -81,37 +98,6 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
 
     problems += _algorithm_problems(scenario)
 
-    bounds = domain_bounds(scenario)
-    terrain = build_terrain(scenario, terrain_heights)
-    obstacles = build_obstacles(scenario)
-
-    def place_problem(point, path: str, check_solids: bool = True) -> str | None:
-        p = np.asarray(point, dtype=np.float64)
-        outside = [
-            axis
-            for axis, k in zip("xyz", range(3), strict=True)
-            if not bounds[k, 0] <= p[k] <= bounds[k, 1]
-        ]
-        if outside:
-            return f"{path}: {p.tolist()} is outside the domain in {', '.join(outside)}"
-        seabed = float(terrain.height(p))
-        if seabed >= bounds[2, 1]:
-            return f"{path}: on land (the seabed reaches the surface there)"
-        if p[2] <= seabed:
-            return f"{path}: below the seabed (z = {p[2]:g} m, seabed at {seabed:.2f} m)"
-        if check_solids and len(obstacles):
-            clearance, nearest = obstacles.clearance_and_nearest(p)
-            if clearance < 0:
-                k = int(nearest)
-                return f"{path}: inside {obstacles.kinds[k]} {obstacles.names[k]!r}"
-        return None
-
-    for i, auv in enumerate(scenario.auvs):
-        for what in ("start", "goal"):
-            field = what if getattr(auv, f"{what}_geo") is None else f"{what}_geo"
-            problem = place_problem(getattr(auv, what), f"auvs[{i}].{field}")
-            if problem:
-                problems.append(problem)
     starts = np.array([a.start for a in scenario.auvs])
     d_safe = scenario.safety.d_safe
     for i in range(len(starts)):
@@ -127,7 +113,7 @@ def scenario_problems(scenario: Scenario, terrain_heights: np.ndarray | None = N
         for path, point in [(f"dynamic.obstacles[{i}].start", obs.start)] + [
             (f"dynamic.obstacles[{i}].waypoints[{j}]", w) for j, w in enumerate(obs.waypoints)
         ]:
-            problem = place_problem(point, path, check_solids=False)
-            if problem and "outside" in problem:
+            problem = outside_domain(scenario, point, path)
+            if problem:
                 problems.append(problem)
     return problems

@@ -2,7 +2,10 @@
 
 Problems are collected, not raised one at a time: a :class:`ScenarioError` carries one
 line per problem, each naming the field path and what is wrong, for example
-``auvs[1].start: inside cylinder 'sonar-1'``.
+``auvs[1].speed: must be > 0 (got 0.0)``. Loading checks what the scenario's data model
+shows; where the AUVs start and end in the resolved scene (on land, below the seabed,
+inside a solid) is checked when its environment is built
+(:mod:`auvfleet.environment.scene_checks`).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from pydantic import ValidationError
 
+from auvfleet.scenario.checks import scenario_problems
 from auvfleet.scenario.model import Scenario
 from auvfleet.scenario.terrain_grid import terrain_axes
 
@@ -84,13 +88,23 @@ def load_scenario(spec: str | Path | None = None, *, check: bool = True) -> Load
         A path to a TOML file, or the name of a built-in scenario; ``default`` if omitted.
         An existing file wins over a built-in of the same name.
     check : bool
-        Also run the checks that need the resolved terrain and solids (starts inside a
-        solid, below the seabed, ...). On by default.
+        Also run the checks across fields (:func:`~auvfleet.scenario.checks.scenario_problems`:
+        unique names, existing vortex layers, the optimizers' parameters, starts at least
+        ``safety.d_safe`` apart, moving obstacles inside the domain). On by default.
 
     Raises
     ------
     ScenarioError
         With every problem found, one per line.
+
+    Notes
+    -----
+    The AUVs' starts and goals are checked against the resolved scene (outside the
+    domain, on land, below the seabed, inside a solid) when the environment is built
+    (:func:`~auvfleet.environment.build.build_environment`,
+    :func:`~auvfleet.environment.build.build_loaded`,
+    :func:`~auvfleet.environment.build.check_loaded`), which raise a
+    :class:`ScenarioError` too; the loader does not build the scene.
     """
     spec = "default" if spec is None else spec
     path = Path(spec)
@@ -118,7 +132,8 @@ def load_scenario(spec: str | Path | None = None, *, check: bool = True) -> Load
 def parse_scenario(
     text: str, *, source: str = "<string>", base_dir: Path | None = None, check: bool = True
 ) -> LoadedScenario:
-    """Parse and validate scenario TOML ``text``; see :func:`load_scenario`."""
+    """Parse and validate scenario TOML ``text``, reading the data files it names from
+    ``base_dir`` (the working directory if None); checks as :func:`load_scenario` does."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -137,10 +152,7 @@ def parse_scenario(
         currents, more = _read_current_file(scenario, base_dir)
         problems += more
     if check and not problems:
-        # Imported here: the checks resolve terrain and solids, which loading alone needs not.
-        from auvfleet.scenario.checks import scenario_problems
-
-        problems = scenario_problems(scenario, heights)
+        problems = scenario_problems(scenario)
     if problems:
         raise ScenarioError(problems)
     return LoadedScenario(scenario, source, text, heights, currents)

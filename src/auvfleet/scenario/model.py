@@ -1,10 +1,11 @@
 """The scenario as validated data: the structure of a scenario file.
 
 Every section of a scenario file is a pydantic model here. The models check what can be
-checked field by field (types, finiteness, signs, lengths, unknown keys); the checks that
-need the environment (a start inside a solid, below the seabed, ...) live in
-:mod:`auvfleet.scenario.checks`. All lengths are metres, times seconds, speeds m/s,
-angles radians, in the ENU frame with z up (docs/model.md).
+checked field by field (types, finiteness, signs, lengths, unknown keys); the checks across
+fields live in :mod:`auvfleet.scenario.checks`, and those that need the built scene (a
+start inside a solid, below the seabed, ...) in :mod:`auvfleet.environment.scene_checks`.
+All lengths are metres, times seconds, speeds m/s, angles radians, in the ENU frame with
+z up (docs/model.md).
 
 Scalars are *strict*: ``"1.5"`` or ``true`` is not accepted where a number is expected,
 because a silently coerced value is a silently wrong scenario.
