@@ -54,7 +54,7 @@ def test_py_typed_is_declared_as_package_data():
     assert "py.typed" in data["package-data"]["auvfleet"]
 
 
-def test_setuptools_ships_py_typed_and_the_scenarios(monkeypatch):
+def test_setuptools_ships_py_typed_the_scenarios_and_the_viewers_script(monkeypatch):
     """What setuptools puts in a wheel, asked of setuptools itself (its build_py command
     with this pyproject.toml; nothing is built or written)."""
     import os
@@ -74,3 +74,4 @@ def test_setuptools_ships_py_typed_and_the_scenarios(monkeypatch):
     files = {Path(os.path.relpath(f, build_py.build_lib)).as_posix() for f in outputs}
     assert "auvfleet/py.typed" in files
     assert "auvfleet/scenario/data/default.toml" in files
+    assert "auvfleet/viz/viewer_controls.js" in files

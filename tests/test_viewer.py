@@ -137,8 +137,9 @@ def write_mission_folder(out: Path, scenario_text: str, geo=None) -> Path:
 
 
 def figure_of_html(text: str) -> dict:
-    """The plotly figure (data, layout, frames) a viewer page draws, parsed from its
-    ``Plotly.newPlot`` and ``Plotly.addFrames`` calls."""
+    """The plotly figure (data, layout) a viewer page draws, parsed from its
+    ``Plotly.newPlot`` call, and the time bar's ``frames`` and ``label`` from the page's
+    JSON element ``#auvfleet-steps`` (none in a page without a time bar)."""
     dec = json.JSONDecoder()
 
     def value_after(marker: str, start: int = 0) -> tuple[object, int]:
@@ -149,9 +150,12 @@ def figure_of_html(text: str) -> dict:
 
     data, end = value_after(f'Plotly.newPlot(                        "{DIV_ID}"')
     layout, end = value_after("", end)
-    fig = {"data": data, "layout": layout, "frames": []}
-    if f"Plotly.addFrames('{DIV_ID}'" in text[end:]:
-        fig["frames"], _ = value_after(f"Plotly.addFrames('{DIV_ID}'", end)
+    fig = {"data": data, "layout": layout, "frames": [], "label": None}
+    marker = '<script type="application/json" id="auvfleet-steps">'
+    if marker in text:
+        steps, _ = value_after(marker)
+        fig.update(steps)
+    assert "Plotly.addFrames" not in text[end:]  # the time bar moves the traces, not plotly
     return fig
 
 
@@ -213,13 +217,22 @@ def test_trace_counts_legend_groups_and_hidden_currents(page):
     assert not any(data[i].get("showlegend", True) for i in by["global"] + by["auv"])
     assert all(data[i]["visible"] == "legendonly" for i in by["current"])
     # The current menu shows one layer at a time.
-    menu = fig["layout"]["updatemenus"][1]
+    [menu] = fig["layout"]["updatemenus"]
     assert [b["label"] for b in menu["buttons"]] == [
         "currents: hidden", "current, 40 m deep", "current, 10 m deep"
     ]  # fmt: skip
     assert menu["buttons"][1]["args"] == [{"visible": [True, "legendonly"]}, by["current"]]
-    play = fig["layout"]["updatemenus"][0]["buttons"]
-    assert [b["method"] for b in play] == ["animate", "animate"]
+
+
+def test_the_time_bar_has_its_script_and_no_plotly_slider(page):
+    path, fig = page
+    text = path.read_text("utf-8")
+    # The steps' JSON stands before the plot's script, which runs the time bar after it.
+    assert text.index('id="auvfleet-steps"') < text.index("Plotly.newPlot(")
+    assert "gd.auvfleet = {" in text[text.index("Plotly.newPlot(") :]
+    assert f"document.getElementById('{DIV_ID}')" in text  # the plot's id filled in
+    assert "sliders" not in fig["layout"]
+    assert fig["label"] == f" s  (a frame every {3 * DT:g} s)"
 
 
 def test_seabed_is_decimated_and_coloured_by_depth(page, mission_dir):
@@ -260,7 +273,6 @@ def test_frames_put_every_auv_and_obstacle_where_the_csv_files_say(page, mission
     frame_t = [float(f["name"]) for f in frames]
     assert frame_t[0] == 0.0 and frame_t[-1] == times[-1]
     assert np.allclose(np.diff(frame_t)[:-1], 3 * DT)
-    assert fig["layout"]["sliders"][0]["steps"][10]["args"][0] == [frames[10]["name"]]
     radius = {"fish-1": 3.0, "fish-2": 3.0}
     for f in frames:
         t = float(f["name"])

@@ -4,11 +4,13 @@ A real mission of the conftest's small scenario (small planning budget, 30 s of 
 is flown by ``auvfleet run``, which writes ``mission.html``; the page is opened in the
 system Chromium (the Debian package at ``/usr/bin/chromium``; Playwright's own browser
 download is never used) and checked: no JavaScript error on the console, one marker per
-AUV and one sphere per moving obstacle in the page's ``gd.data``, and moving the slider
-puts the drawn AUVs and obstacles where ``trajectories.csv`` / ``obstacles.csv`` say at
-that step's time. A screenshot at the slider's middle is saved in the test's ``tmp_path``
-(``artefacts/mission-middle.png``), and the slider-step redraw time measured in the page
-is printed (``benchmarks/bench_viewer.py`` measures it on the default mission for
+AUV and one sphere per moving obstacle in the page's ``gd.data``; moving the time bar's
+slider, playing and pausing put the drawn AUVs (with their hover values) and obstacles
+where ``trajectories.csv`` / ``obstacles.csv`` say at that step's time, and so does
+showing again an AUV hidden from the legend while the slider moved. A screenshot at the
+slider's middle is saved in the test's ``tmp_path`` (``artefacts/mission-middle.png``),
+and the slider-step redraw time measured in the page is printed
+(``benchmarks/bench_viewer.py`` measures it on the default mission for
 ``benchmarks/RESULTS.md``).
 
 Without Chromium or Playwright the browser tests skip, saying which is missing — unless
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import statistics
 from pathlib import Path
@@ -101,8 +104,8 @@ def browser_page(run_dir):
         page.wait_for_function(
             f"""() => {{
                 const gd = document.getElementById({json.dumps(DIV_ID)});
-                return gd && gd._fullLayout && gd._fullLayout.scene && gd._transitionData
-                    && gd._transitionData._frames.length > 0;
+                return gd && gd._fullLayout && gd._fullLayout.scene && gd.auvfleet
+                    && gd.auvfleet.frames.length > 0;
             }}""",
             timeout=120_000,
         )
@@ -119,12 +122,13 @@ def _roles(page) -> list[dict]:
 
 
 def _drawn(page, indices: list[int]) -> dict:
-    """x, y, z of traces as the page holds them (``gd.data``) and as it draws them
-    (``gd._fullData``)."""
+    """x, y, z (and customdata, what hover shows) of traces as the page holds them
+    (``gd.data``) and as it draws them (``gd._fullData``)."""
     return page.evaluate(
         f"""(ix) => {{
             const gd = document.getElementById({json.dumps(DIV_ID)});
-            const pick = (t) => ({{x: Array.from(t.x), y: Array.from(t.y), z: Array.from(t.z)}});
+            const pick = (t) => ({{x: Array.from(t.x), y: Array.from(t.y), z: Array.from(t.z),
+                                   customdata: t.customdata || null}});
             return {{data: ix.map(i => pick(gd.data[i])),
                      full: ix.map(i => pick(gd._fullData[i]))}};
         }}""",
@@ -132,28 +136,58 @@ def _drawn(page, indices: list[int]) -> dict:
     )
 
 
+def _step(page) -> tuple[int, float]:
+    """The time bar's frame and its time [s]."""
+    k, name = page.evaluate(
+        f"""() => {{
+            const viewer = document.getElementById({json.dumps(DIV_ID)}).auvfleet;
+            return [viewer.frame, viewer.frames[viewer.frame].name];
+        }}"""
+    )
+    return int(k), float(name)
+
+
 def _click_slider(page, fraction: float) -> tuple[int, float]:
-    """Click the slider's rail at ``fraction`` of its length, as a user would; wait for
-    the animation; the step it landed on and that step's time [s]."""
+    """Click the time bar's slider at ``fraction`` of its length, as a user would; wait
+    for the step to be drawn; the frame it landed on and that frame's time [s]."""
     page.evaluate(
         f"""() => {{
             const gd = document.getElementById({json.dumps(DIV_ID)});
-            window.__animated = false;
-            gd.once('plotly_animated', () => {{ window.__animated = true; }});
+            window.__stepped = false;
+            gd.addEventListener('auvfleet-step', () => {{ window.__stepped = true; }},
+                                {{once: true}});
         }}"""
     )
-    rail = page.locator(".slider-rail-rect").first.bounding_box()
+    rail = page.locator(".auvfleet-time input[type=range]").bounding_box()
     assert rail is not None
     page.mouse.click(rail["x"] + fraction * rail["width"], rail["y"] + rail["height"] / 2)
-    page.wait_for_function("() => window.__animated === true", timeout=30_000)
-    step = page.evaluate(
-        f"""() => {{
-            const gd = document.getElementById({json.dumps(DIV_ID)});
-            const s = gd._fullLayout.sliders[0];
-            return [s.active, s.steps[s.active].label];
-        }}"""
-    )
-    return int(step[0]), float(step[1])
+    page.wait_for_function("() => window.__stepped === true", timeout=30_000)
+    return _step(page)
+
+
+def _assert_at_csv_positions(page, run_dir, roles, t: float) -> None:
+    """Every AUV marker (and its hover values) and every obstacle sphere where the CSV
+    files put them at time ``t``, in ``gd.data`` and ``gd._fullData``."""
+    auv_ix = [r["index"] for r in roles if r["role"] == "auv"]
+    obs_ix = [r["index"] for r in roles if r["role"] == "obstacle"]
+    traj = read_csv_rows(run_dir / "trajectories.csv", "auv")
+    obst = read_csv_rows(run_dir / "obstacles.csv", "obstacle")
+    drawn = _drawn(page, auv_ix + obs_ix)
+    for source in ("data", "full"):
+        for k, r in enumerate(roles[i] for i in auv_ix):
+            rows = [row for row in traj[r["name"]] if float(row["t"]) <= t + 1e-9]
+            want = [float(rows[-1][c]) for c in "xyz"]
+            got = [drawn[source][k][c][0] for c in "xyz"]
+            assert got == pytest.approx(want, abs=1e-9), (r["name"], t, source)
+            hover_t, _, speed, _ = drawn[source][k]["customdata"][0]
+            assert (hover_t, speed) == pytest.approx(
+                (float(rows[-1]["t"]), float(rows[-1]["speed"])), abs=1e-5
+            )
+        for k, r in enumerate((roles[i] for i in obs_ix), start=len(auv_ix)):
+            row = next(row for row in obst[r["name"]] if float(row["t"]) == t)
+            sphere = np.column_stack([drawn[source][k][c] for c in "xyz"])
+            centre = [float(row[c]) for c in "xyz"]
+            np.testing.assert_allclose(sphere.mean(axis=0), centre, atol=0.01)
 
 
 @pytest.mark.slow
@@ -191,26 +225,13 @@ def test_moving_the_slider_moves_the_auvs_to_the_csv_positions(browser_page, run
     page, errors = browser_page
     roles = _roles(page)
     auv_ix = [r["index"] for r in roles if r["role"] == "auv"]
-    obs_ix = [r["index"] for r in roles if r["role"] == "obstacle"]
-    traj = read_csv_rows(run_dir / "trajectories.csv", "auv")
-    obst = read_csv_rows(run_dir / "obstacles.csv", "obstacle")
     before = _drawn(page, auv_ix)["full"]
     seen = set()
     for fraction in (0.7, 0.3, 0.5):
         step, t = _click_slider(page, fraction)
         seen.add(step)
-        drawn = _drawn(page, auv_ix + obs_ix)
-        for source in ("data", "full"):
-            for k, r in enumerate(roles[i] for i in auv_ix):
-                rows = [row for row in traj[r["name"]] if float(row["t"]) <= t + 1e-9]
-                want = [float(rows[-1][c]) for c in "xyz"]
-                got = [drawn[source][k][c][0] for c in "xyz"]
-                assert got == pytest.approx(want, abs=1e-9), (r["name"], t, source)
-            for k, r in enumerate((roles[i] for i in obs_ix), start=len(auv_ix)):
-                row = next(row for row in obst[r["name"]] if float(row["t"]) == t)
-                sphere = np.column_stack([drawn[source][k][c] for c in "xyz"])
-                centre = [float(row[c]) for c in "xyz"]
-                np.testing.assert_allclose(sphere.mean(axis=0), centre, atol=0.01)
+        _assert_at_csv_positions(page, run_dir, roles, t)
+        assert page.locator(".auvfleet-time span").inner_text().startswith(f"t = {t:g} s")
     assert len(seen) == 3 and 0 not in seen  # three different steps, none the first
     assert _drawn(page, auv_ix)["full"] != before
     # The slider stands at its middle now: the screenshot artefact.
@@ -227,18 +248,54 @@ def test_moving_the_slider_moves_the_auvs_to_the_csv_positions(browser_page, run
 
 
 @pytest.mark.slow
+def test_play_moves_everything_on_and_pause_stops_it(browser_page, run_dir):
+    page, errors = browser_page
+    roles = _roles(page)
+    start, _ = _click_slider(page, 0.1)
+    page.get_by_role("button", name="▶ play").click()
+    page.wait_for_function(
+        f"() => document.getElementById({json.dumps(DIV_ID)}).auvfleet.frame >= {start + 3}",
+        timeout=60_000,
+    )
+    page.get_by_role("button", name="❚❚ pause").click()
+    paused, t = _step(page)
+    page.wait_for_timeout(500)
+    assert _step(page) == (paused, t)  # stopped
+    _assert_at_csv_positions(page, run_dir, roles, t)
+    assert errors == []
+
+
+@pytest.mark.slow
+def test_an_auv_hidden_from_the_legend_comes_back_where_the_slider_stands(browser_page, run_dir):
+    page, errors = browser_page
+    roles = _roles(page)
+    marker = next(r["index"] for r in roles if r["role"] == "auv" and r["name"] == "a")
+    visible = f"() => document.getElementById({json.dumps(DIV_ID)})._fullData[{marker}].visible"
+    entry = page.locator(".legend text.legendtext", has_text=re.compile(r"^a$")).bounding_box()
+    assert entry is not None
+    centre = (entry["x"] + entry["width"] / 2, entry["y"] + entry["height"] / 2)
+    page.mouse.click(*centre)  # one legend entry toggles the AUV's traces
+    page.wait_for_function(f"() => ({visible})() === 'legendonly'", timeout=30_000)
+    _, t = _click_slider(page, 0.8)
+    page.mouse.click(*centre)
+    page.wait_for_function(f"() => ({visible})() === true", timeout=30_000)
+    _assert_at_csv_positions(page, run_dir, roles, t)
+    assert errors == []
+
+
+@pytest.mark.slow
 def test_slider_step_redraw_time_is_measured(browser_page):
+    """A step as the slider takes it (``gd.auvfleet.show``) until the next animation
+    frame, timed in the page; printed (``benchmarks/bench_viewer.py`` measures the same
+    on the default mission)."""
     page, errors = browser_page
     times = page.evaluate(
         f"""async () => {{
-            const gd = document.getElementById({json.dumps(DIV_ID)});
-            const names = gd._fullLayout.sliders[0].steps.map(s => s.args[0][0]);
+            const viewer = document.getElementById({json.dumps(DIV_ID)}).auvfleet;
             const out = [];
             for (let k = 0; k < 15; k++) {{
-                const name = names[(k * 7 + 3) % names.length];
                 const t0 = performance.now();
-                await Plotly.animate(gd, [name], {{mode: 'immediate',
-                    frame: {{duration: 0, redraw: true}}, transition: {{duration: 0}}}});
+                viewer.show((k * 7 + 3) % viewer.frames.length);
                 await new Promise(r => requestAnimationFrame(() => r()));
                 out.push(performance.now() - t0);
             }}

@@ -11,12 +11,14 @@ JavaScript is embedded — in any browser:
   longitude in a geo scenario); one legend entry per AUV toggles all of its traces;
 - the moving obstacles as spheres of their true radius, with their tracks (and a marker
   where a sphere would be too small to see, e.g. a 20 m boat in a 30 km sea);
-- a time slider with play / pause that moves every AUV and obstacle together;
+- a time bar (play / pause and a slider, :func:`~auvfleet.viz.viewer_parts.time_controls`)
+  that moves every AUV and obstacle together; a step redraws the moving traces only, not
+  plotly's whole figure (``viewer_controls.js`` says how);
 - the current of each layer as arrows (cones at the layer's height, at t = 0), hidden
   until chosen in the "currents" menu or the legend.
 
 A folder with ``plan.json`` only gives ``plan.html``: the planned paths (over the seabed
-and solids when ``environment.json`` and ``environment.npz`` are there), no time slider.
+and solids when ``environment.json`` and ``environment.npz`` are there), no time bar.
 
 Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
 
@@ -64,11 +66,10 @@ from auvfleet.viz.viewer_parts import (
     current_menu,
     frame_label,
     icosphere,
-    play_menu,
     rounded,
     scene_layout,
     solid_traces,
-    time_slider,
+    time_controls,
 )
 
 __all__ = [
@@ -96,6 +97,8 @@ MAX_TRACK_POINTS = 1500
 TINY_SPHERE = 300.0
 #: Current arrows per side of a layer, at most.
 MAX_ARROWS = 12
+#: The page's bottom margin [px], where the time bar stands.
+_TIME_BAR_PX = 48
 _GL_RATIO = {"plotGlPixelRatio": 1}
 _GL_RATIO_JSON = '"plotGlPixelRatio": 1'
 #: The id of the plot's ``<div>`` (what a script or test finds the figure by).
@@ -135,13 +138,19 @@ def view_folder(folder: str | Path, out: str | Path | None = None) -> Path:
 def write_html(path: str | Path, fig: dict[str, Any]) -> None:
     """Write ``fig`` (a plotly figure as a dict) as a self-contained HTML page, atomically.
 
+    A figure with ``frames`` (:func:`mission_figure`) gets the time bar of
+    :func:`~auvfleet.viz.viewer_parts.time_controls` for them, not plotly's animation.
+
     Raises
     ------
     FolderError
         When the target cannot be written.
     """
+    frames = fig.get("frames") or []
+    steps, controls = time_controls(frames, fig["frame_every"]) if frames else ("", None)
     html = pio.to_html(
-        fig,
+        {"data": fig["data"], "layout": fig["layout"]},
+        post_script=controls,
         include_plotlyjs=True,
         full_html=True,
         div_id=DIV_ID,
@@ -159,6 +168,9 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
     )
     title = html_escape(str(fig.get("layout", {}).get("title", {}).get("text", "auvfleet")))
     html = html.replace("<head>", f"<head>\n    <title>{title}</title>", 1)
+    if steps:  # before the plot's script, which reads it
+        div = f'<div id="{DIV_ID}"'
+        html = html.replace(div, f"{steps}\n{div}", 1)
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -171,9 +183,12 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
 
 
 def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict[str, Any]:
-    """The plotly figure (a dict) of a mission folder: traces, frames, slider, menus.
+    """The plotly figure (a dict) of a mission folder: traces, layout, menus, and the
+    time bar's ``frames`` (plotly's frame schema: ``name`` the time label, ``traces`` the
+    moving traces' indices, ``data`` their values) with ``frame_every``, the time between
+    frames [s].
 
-    At most ``max_frames`` + 1 slider frames (see the module docstring).
+    At most ``max_frames`` + 1 frames (see the module docstring).
 
     Every trace carries ``meta`` = ``{"role": ..., "name": ...}``: roles ``seabed``,
     ``solid``, ``global`` / ``track`` / ``auv`` (an AUV's global path, executed track and
@@ -343,11 +358,15 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
     )
     dt = float(np.median(np.diff(times))) if times.size > 1 else 0.0
     layout = scene_layout(env.doc["domain"], title)
-    layout["sliders"] = [time_slider(frame_t, dt * _step(times.size, max_frames))]
-    layout["updatemenus"] = [play_menu()]
+    layout["margin"]["b"] = _TIME_BAR_PX
     if currents:
-        layout["updatemenus"].append(current_menu(currents, first_current))
-    return {"data": traces, "layout": layout, "frames": frames}
+        layout["updatemenus"] = [current_menu(currents, first_current)]
+    return {
+        "data": traces,
+        "layout": layout,
+        "frames": frames,
+        "frame_every": dt * _step(times.size, max_frames),
+    }
 
 
 def plan_figure(data: PlanFolder) -> dict[str, Any]:
@@ -444,9 +463,9 @@ def _hover(name: str, geo: bool, altitude: bool = True) -> str:
 def _seabed_trace(env: EnvironmentData, z_surface: float, frame) -> dict[str, Any]:
     """The seabed as a triangle mesh coloured by depth.
 
-    A mesh, not a plotly ``surface``: the page redraws every trace at each slider step,
-    and a surface is re-interpolated to a finer grid each time (three times slower in
-    headless Chromium than the mesh of the same nodes)."""
+    A mesh, not a plotly ``surface``: plotly draws a surface from its grid interpolated
+    finer, three times slower a redraw in headless Chromium than the mesh of the same
+    nodes, and every slider step draws the seabed again."""
     ny, nx = env.seabed.shape
     iy = frame_steps(ny, MAX_SURFACE)
     ix = frame_steps(nx, MAX_SURFACE)

@@ -1,13 +1,15 @@
 """Plotly building blocks of the mission viewer (:mod:`auvfleet.viz.mission_html`).
 
 Plain dicts of plotly's figure schema: colourscales from cmocean, the solids as meshes, a
-unit icosphere for the moving obstacles, the 3-D scene's layout, the time slider and the
-play / pause and current menus. Units are metres and seconds (ENU, z up).
+unit icosphere for the moving obstacles, the 3-D scene's layout and the currents menu; and
+the page's time bar (play / pause and a slider, ``viewer_controls.js``). Units are metres
+and seconds (ENU, z up).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import warnings
 from pathlib import Path
 from typing import Any
@@ -22,14 +24,16 @@ __all__ = [
     "current_menu",
     "frame_label",
     "icosphere",
-    "play_menu",
     "rounded",
     "scene_layout",
     "solid_traces",
-    "time_slider",
+    "time_controls",
 ]
 
 _SCENE_BG = "#e8eef3"
+#: The id of the page's JSON element holding the slider's frames.
+STEPS_ID = "auvfleet-steps"
+_CONTROLS_JS = Path(__file__).with_name("viewer_controls.js")
 # A box's 8 corners (bottom 0-3, top 4-7): bottom, top, then the four sides.
 _BOX_FACES = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 5, 1], [0, 4, 5]]
 _BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
@@ -210,71 +214,32 @@ def scene_layout(domain: dict[str, list[float]], title: str) -> dict[str, Any]:
     }
 
 
-def time_slider(frame_t: np.ndarray, every: float) -> dict[str, Any]:
-    return {
-        "active": 0,
-        "x": 0.1,
-        "len": 0.88,
-        "y": 0.02,
-        "pad": {"t": 10, "b": 10},
-        # Step labels would crowd the rail (up to MAX_FRAMES of them): the current value
-        # says the time instead.
-        "font": {"color": "rgba(0,0,0,0)"},
-        "currentvalue": {
-            "prefix": "t = ",
-            "suffix": f" s  (a frame every {every:g} s)",
-            "font": {"color": "#222", "size": 14},
-        },
-        "steps": [
-            {
-                "label": frame_label(t),
-                "method": "animate",
-                "args": [
-                    [frame_label(t)],
-                    {
-                        "mode": "immediate",
-                        "frame": {"duration": 0, "redraw": True},
-                        "transition": {"duration": 0},
-                    },
-                ],
-            }
-            for t in frame_t
-        ],
-    }
+def time_controls(frames: list[dict[str, Any]], every: float) -> tuple[str, str]:
+    """The page's time bar (play / pause, a slider, the time) for a mission's frames.
 
+    Returns the JSON element holding the frames and the label's suffix (``<script
+    type="application/json" id="auvfleet-steps">``, to stand before the plot's script) and
+    the script that draws the bar and moves the traces (``viewer_controls.js``, to run
+    after ``Plotly.newPlot``; ``{plot_id}`` is the plot's div id).
 
-def play_menu() -> dict[str, Any]:
-    return {
-        "type": "buttons",
-        "direction": "left",
-        "x": 0.0,
-        "y": 0.02,
-        "xanchor": "left",
-        "yanchor": "bottom",
-        "pad": {"r": 10, "t": 10},
-        "buttons": [
-            {
-                "label": "▶ play",
-                "method": "animate",
-                "args": [
-                    None,
-                    {
-                        "frame": {"duration": 60, "redraw": True},
-                        "fromcurrent": True,
-                        "transition": {"duration": 0},
-                    },
-                ],
-            },
-            {
-                "label": "❚❚ pause",
-                "method": "animate",
-                "args": [
-                    [None],
-                    {"mode": "immediate", "frame": {"duration": 0, "redraw": False}},
-                ],
-            },
-        ],
-    }
+    Parameters
+    ----------
+    frames : list of dict
+        ``{"name": time label, "traces": trace indices, "data": their x, y, z (and
+        customdata)}``, one per slider step.
+    every : float
+        The time between frames [s], said beside the time.
+    """
+    payload = json.dumps(
+        {"frames": frames, "label": f" s  (a frame every {every:g} s)"},
+        separators=(",", ":"),
+        allow_nan=False,
+    )
+    # "</" would end the element early (there is none in numbers and labels, but a
+    # scenario's names are the user's).
+    payload = payload.replace("</", "<\\/")
+    element = f'<script type="application/json" id="{STEPS_ID}">{payload}</script>'
+    return element, _CONTROLS_JS.read_text(encoding="utf-8")
 
 
 def current_menu(currents: list[dict[str, Any]], first: int) -> dict[str, Any]:
