@@ -20,22 +20,26 @@ JavaScript is embedded — in any browser:
 A folder with ``plan.json`` only gives ``plan.html``: the planned paths (over the seabed
 and solids when ``environment.json`` and ``environment.npz`` are there), no time bar.
 
-Size. plotly's JavaScript is about 4.8 MB; the rest stays small by decimation:
+Size and drawing time. plotly's JavaScript is about 4.8 MB; the rest stays small by
+decimation, and every slider step draws the whole 3-D scene again (WebGL has no layer
+that keeps the still parts), in software in a browser without a GPU:
 
 - the seabed (a triangle mesh) has at most :data:`MAX_SURFACE` × :data:`MAX_SURFACE`
   nodes: every k-th node of the terrain grid along each axis, k = ceil((n − 1) /
   (MAX_SURFACE − 1)), the last row and column kept (the default 201 × 201 grid: every
-  2nd node);
+  4th node, 51 × 51 nodes, 5,000 triangles);
 - the slider has at most :data:`MAX_FRAMES` frames: one every s-th sample of the
   mission's trace, s = ceil((samples − 1) / (MAX_FRAMES − 1)), and the last one (the
   default mission: 268 steps of 0.5 s, a frame every 1 s); a frame holds the AUVs' and
   obstacles' positions at that step exactly as ``trajectories.csv`` / ``obstacles.csv``
   give them (an AUV that has arrived stays at its last row);
 - a track shows at most :data:`MAX_TRACK_POINTS` points per AUV (every s-th row and the
-  last); a sphere is an icosphere of 42 vertices; at most :data:`MAX_ARROWS` ×
-  :data:`MAX_ARROWS` arrows per current layer; coordinates are rounded to 1 cm.
+  last); a sphere is an opaque icosphere of 42 vertices (a transparent one would make
+  plotly draw the scene's other objects once more at every step); at most
+  :data:`MAX_ARROWS` × :data:`MAX_ARROWS` arrows per current layer; coordinates are
+  rounded to 1 cm.
 
-The default mission's ``mission.html`` is about 6.0 MB (``benchmarks/bench_viewer.py``).
+The default mission's ``mission.html`` is about 5.6 MB (``benchmarks/bench_viewer.py``).
 Frame and units follow docs/model.md: ENU, z up, metres, seconds; depth = z_surface − z.
 """
 
@@ -86,8 +90,10 @@ __all__ = [
     "write_html",
 ]
 
-#: Seabed surface nodes per side, at most.
-MAX_SURFACE = 120
+#: Seabed surface nodes per side, at most (drawn again at every slider step: the
+#: default 201 × 201 grid every 4th node, which departs from the full grid little more
+#: than every 2nd node does, see docs/decisions.md).
+MAX_SURFACE = 60
 #: Slider frames, at most.
 MAX_FRAMES = 150
 #: Points drawn per executed track, at most.
@@ -309,7 +315,7 @@ def mission_figure(data: MissionFolder, *, max_frames: int = MAX_FRAMES) -> dict
                 "j": faces[:, 1].tolist(),
                 "k": faces[:, 2].tolist(),
                 "color": _DYNAMIC,
-                "opacity": 0.85,
+                "opacity": 1.0,
                 "flatshading": False,
                 "lighting": {"ambient": 0.5, "diffuse": 0.8, "specular": 0.3},
                 "hovertemplate": f"<b>{name}</b> (moving, r {radii[name]:g} m)<extra></extra>",
