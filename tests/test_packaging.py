@@ -54,7 +54,7 @@ def test_py_typed_is_declared_as_package_data():
     assert "py.typed" in data["package-data"]["auvfleet"]
 
 
-def test_setuptools_ships_py_typed_the_scenarios_and_the_viewers_script(monkeypatch):
+def test_setuptools_ships_py_typed_the_scenarios_and_the_viewers_scripts(monkeypatch):
     """What setuptools puts in a wheel, asked of setuptools itself (its build_py command
     with this pyproject.toml; nothing is built or written)."""
     import os
@@ -75,3 +75,4 @@ def test_setuptools_ships_py_typed_the_scenarios_and_the_viewers_script(monkeypa
     assert "auvfleet/py.typed" in files
     assert "auvfleet/scenario/data/default.toml" in files
     assert "auvfleet/viz/viewer_controls.js" in files
+    assert "auvfleet/viz/viewer_webgl.js" in files

@@ -284,6 +284,58 @@ def test_an_auv_hidden_from_the_legend_comes_back_where_the_slider_stands(browse
 
 
 @pytest.mark.slow
+def test_hovering_an_auv_where_the_slider_put_it_shows_that_time(browser_page, run_dir):
+    page, errors = browser_page
+    roles = _roles(page)
+    marker = next(r for r in roles if r["role"] == "auv")
+    _, t = _click_slider(page, 0.6)
+    # The marker's place on the screen: its data point through the scene's camera.
+    x, y = page.evaluate(
+        f"""(index) => {{
+            const gd = document.getElementById({json.dumps(DIV_ID)});
+            const scene = gd._fullLayout.scene._scene, trace = gd._fullData[index];
+            const camera = scene.glplot.cameraParams, scale = scene.dataScale;
+            const apply = (m, v) => [0, 1, 2, 3].map(
+                i => [0, 1, 2, 3].reduce((sum, j) => sum + m[4 * j + i] * v[j], 0));
+            const p = apply(camera.projection, apply(camera.view, apply(camera.model,
+                [trace.x[0] * scale[0], trace.y[0] * scale[1], trace.z[0] * scale[2], 1])));
+            const box = scene.container.getBoundingClientRect();
+            return [box.left + (0.5 + 0.5 * p[0] / p[3]) * box.width,
+                    box.top + (0.5 - 0.5 * p[1] / p[3]) * box.height];
+        }}""",
+        marker["index"],
+    )
+    page.mouse.move(x + 40, y + 40)
+    page.mouse.move(x, y)
+    page.wait_for_function("() => document.querySelector('.hovertext') !== null", timeout=30_000)
+    label = page.locator(".hovertext").first.text_content()
+    page.mouse.move(5, 5)
+    rows = read_csv_rows(run_dir / "trajectories.csv", "auv")[marker["name"]]
+    row = [r for r in rows if float(r["t"]) <= t + 1e-9][-1]
+    assert label.startswith(marker["name"])
+    assert f"t {float(row['t']):.1f} s" in label
+    assert f"speed {float(row['speed']):.2f} m/s" in label and "altitude" in label
+    assert errors == []
+
+
+@pytest.mark.slow
+def test_without_a_gpu_the_scene_is_drawn_without_multisampling(browser_page):
+    page, errors = browser_page
+    renderer, antialias = page.evaluate(
+        f"""() => {{
+            const gd = document.getElementById({json.dumps(DIV_ID)});
+            const gl = gd._fullLayout.scene._scene.glplot.gl;
+            const info = gl.getExtension('WEBGL_debug_renderer_info');
+            return [gl.getParameter(info.UNMASKED_RENDERER_WEBGL),
+                    gl.getContextAttributes().antialias];
+        }}"""
+    )
+    assert "SwiftShader" in renderer  # headless Chromium draws WebGL in software
+    assert antialias is False
+    assert errors == []
+
+
+@pytest.mark.slow
 def test_slider_step_redraw_time_is_measured(browser_page):
     """A step as the slider takes it (``gd.auvfleet.show``) until the next animation
     frame, timed in the page; printed (``benchmarks/bench_viewer.py`` measures the same

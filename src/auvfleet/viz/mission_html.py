@@ -74,6 +74,7 @@ from auvfleet.viz.viewer_parts import (
     scene_layout,
     solid_traces,
     time_controls,
+    webgl_setup,
 )
 
 __all__ = [
@@ -145,7 +146,9 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
     """Write ``fig`` (a plotly figure as a dict) as a self-contained HTML page, atomically.
 
     A figure with ``frames`` (:func:`mission_figure`) gets the time bar of
-    :func:`~auvfleet.viz.viewer_parts.time_controls` for them, not plotly's animation.
+    :func:`~auvfleet.viz.viewer_parts.time_controls` for them, not plotly's animation;
+    every page gets :func:`~auvfleet.viz.viewer_parts.webgl_setup` (no multisampling
+    where WebGL is drawn in software).
 
     Raises
     ------
@@ -174,9 +177,9 @@ def write_html(path: str | Path, fig: dict[str, Any]) -> None:
     )
     title = html_escape(str(fig.get("layout", {}).get("title", {}).get("text", "auvfleet")))
     html = html.replace("<head>", f"<head>\n    <title>{title}</title>", 1)
-    if steps:  # before the plot's script, which reads it
-        div = f'<div id="{DIV_ID}"'
-        html = html.replace(div, f"{steps}\n{div}", 1)
+    # Before the plot's script: the WebGL setup for its context, the steps it reads.
+    div = f'<div id="{DIV_ID}"'
+    html = html.replace(div, f"{webgl_setup()}\n{steps}\n{div}", 1)
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

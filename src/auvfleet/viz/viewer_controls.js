@@ -10,9 +10,10 @@
 // hover shows are that frame's too; a trace hidden from the legend has no WebGL object
 // and gets its values only.
 //
-// plotly.io.to_html runs this after Plotly.newPlot, with the plot's div id filled in. The
-// frames come from the JSON element #auvfleet-steps: {frames: [{name, traces, data}],
-// label}. gd.auvfleet = {show(k), play(), pause(), frame, frames} serves scripts and tests.
+// plotly.io.to_html runs this after Plotly.newPlot, with the plot's div id filled in (and
+// time_controls the JSON element's). The frames come from that element: {frames: [{name,
+// traces, data}], label}. gd.auvfleet = {show(k), play(), pause(), frame, frames} serves
+// scripts and tests.
 (function (gd, steps) {
   'use strict';
   const frames = steps.frames;
@@ -107,5 +108,5 @@
   };
 })(
   document.getElementById('{plot_id}'),
-  JSON.parse(document.getElementById('auvfleet-steps').textContent)
+  JSON.parse(document.getElementById('{steps_id}').textContent)
 );

@@ -2,8 +2,9 @@
 
 Plain dicts of plotly's figure schema: colourscales from cmocean, the solids as meshes, a
 unit icosphere for the moving obstacles, the 3-D scene's layout and the currents menu; and
-the page's time bar (play / pause and a slider, ``viewer_controls.js``). Units are metres
-and seconds (ENU, z up).
+the page's scripts: the time bar (play / pause and a slider, ``viewer_controls.js``) and
+the WebGL setup for a browser without a GPU (``viewer_webgl.js``). Units are metres and
+seconds (ENU, z up).
 """
 
 from __future__ import annotations
@@ -28,12 +29,14 @@ __all__ = [
     "scene_layout",
     "solid_traces",
     "time_controls",
+    "webgl_setup",
 ]
 
 _SCENE_BG = "#e8eef3"
 #: The id of the page's JSON element holding the slider's frames.
 STEPS_ID = "auvfleet-steps"
 _CONTROLS_JS = Path(__file__).with_name("viewer_controls.js")
+_WEBGL_JS = Path(__file__).with_name("viewer_webgl.js")
 # A box's 8 corners (bottom 0-3, top 4-7): bottom, top, then the four sides.
 _BOX_FACES = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 5, 1], [0, 4, 5]]
 _BOX_FACES += [[1, 6, 2], [1, 5, 6], [2, 7, 3], [2, 6, 7], [3, 4, 0], [3, 7, 4]]
@@ -239,7 +242,8 @@ def time_controls(frames: list[dict[str, Any]], every: float) -> tuple[str, str]
     # scenario's names are the user's).
     payload = payload.replace("</", "<\\/")
     element = f'<script type="application/json" id="{STEPS_ID}">{payload}</script>'
-    return element, _CONTROLS_JS.read_text(encoding="utf-8")
+    script = _CONTROLS_JS.read_text(encoding="utf-8").replace("{steps_id}", STEPS_ID)
+    return element, script
 
 
 def current_menu(currents: list[dict[str, Any]], first: int) -> dict[str, Any]:
@@ -264,3 +268,10 @@ def current_menu(currents: list[dict[str, Any]], first: int) -> dict[str, Any]:
             for k, c in enumerate(currents)
         ],
     }
+
+
+def webgl_setup() -> str:
+    """The ``<script>`` to stand before the plot's: where WebGL is drawn in software (no
+    GPU, e.g. headless Chromium), it asks for contexts without multisampled antialiasing,
+    which doubles the cost of drawing the scene there (``viewer_webgl.js``)."""
+    return f"<script>\n{_WEBGL_JS.read_text(encoding='utf-8')}</script>"
