@@ -412,6 +412,9 @@ def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, th
     return ok, band
 
 
+#: How far past a goal the vehicle passes the heading term steers, as a share of the
+#: horizon's reach (at 0.5 a cross-current pushed the vehicle 5.4 m off its line;
+#: docs/decisions.md, "Goals passed on the way, and the goal to stop at").
 AIM_BEYOND = 0.25
 
 
@@ -463,10 +466,6 @@ def dwa_step(
     """
     goal = np.asarray(goal, dtype=np.float64)
     steps = cfg.horizon
-    # Targets are sampled over what the horizon can reach and approached at the
-    # acceleration limits (decision, docs/decisions.md): a vehicle at rest in a current
-    # can then see that speeding up takes it clear, which a control held from the
-    # one-step window cannot show. The control applied now is always in that window.
     # The reference speed of the energy term: the cruise speed, or less where the local
     # goal is steeper than the vertical speed limit allows at cruise (the global path is
     # not planned with that limit): at v = w_max·Δh/|Δz| the vehicle reaches the goal's
@@ -489,6 +488,10 @@ def dwa_step(
     if dz > 1e-9:
         run = dh + reach if passing else dh
         v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * run / dz))
+    # Targets are sampled over what the horizon can reach and approached at the
+    # acceleration limits (decision, docs/decisions.md): a vehicle at rest in a current
+    # can then see that speeding up takes it clear, which a control held from the
+    # one-step window cannot show. The control applied now is always in that window.
     lo, hi = dynamic_window(state, limits, dt, steps)
     yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
     # The cruise speed, the reference speed (to 0.05 m/s) and straight ahead are always
