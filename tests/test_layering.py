@@ -17,8 +17,6 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
-
 SRC = Path(__file__).parents[1] / "src"
 PACKAGE = SRC / "auvfleet"
 
@@ -36,9 +34,6 @@ RANKS = {
 }
 #: Top-level modules below every layer: anything may import them, they import no auvfleet.
 FOUNDATION = {"auvfleet", "auvfleet._atomic"}
-#: Imports against the flow that are known and not yet resolved (importer, imported
-#: package), each with why it is still there.
-KNOWN: dict[tuple[str, str], str] = {}
 
 
 def module_name(path: Path) -> str:
@@ -105,16 +100,10 @@ def violations() -> dict[tuple[str, str], str]:
 
 
 def test_no_package_imports_one_later_in_the_flow():
-    new = {pair: target for pair, target in violations().items() if pair not in KNOWN}
+    new = violations()
     assert not new, "imports against scenario -> environment -> ... -> cli:\n" + "\n".join(
         f"  {importer} imports {target}" for (importer, _), target in sorted(new.items())
     )
-
-
-@pytest.mark.parametrize("pair", sorted(KNOWN))
-def test_every_known_exception_still_occurs(pair):
-    # A resolved exception must leave the list, so that it cannot come back unnoticed.
-    assert pair in violations(), f"{pair[0]} no longer imports {pair[1]}: remove it from KNOWN"
 
 
 def test_function_local_and_relative_imports_are_seen(tmp_path, monkeypatch):
