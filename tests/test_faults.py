@@ -77,9 +77,16 @@ def _same_csvs(a: Path, b: Path, names) -> None:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
-def _no_partial_files(out: Path) -> None:
-    """No temporary left anywhere under ``out``, and every task file whole."""
-    assert not [p for p in out.rglob("*") if ".tmp-" in p.name]
+def _no_partial_files(out: Path, *, killed: bool = False) -> None:
+    """No temporary left anywhere under ``out``, and every task file whole.
+
+    ``killed``: the writer was SIGKILLed, so a temporary it had not yet renamed may be
+    left (no process is there to remove it); it must not pass for a task file, which
+    the whole-file check below and the resume's counts show."""
+    if not killed:
+        assert not [p for p in out.rglob("*") if ".tmp-" in p.name]
+    else:
+        assert all(p.name.startswith(".") for p in out.rglob("*") if ".tmp-" in p.name)
     tasks = out / "tasks"
     if tasks.is_dir():
         for p in tasks.glob("*.json"):
@@ -115,7 +122,7 @@ def test_a_sweep_killed_with_its_workers_resumes_without_recomputing(
     proc.wait()
     before = _snapshot(tasks)
     assert 3 <= len(before) < COMPARISON_TASKS
-    _no_partial_files(tmp_path)  # a stray temporary would be ignored, but none is left
+    _no_partial_files(tmp_path, killed=True)  # a temporary the kill left is ignored
     capsys.readouterr()
     assert main(_argv("comparison", scenario_file, tmp_path, "--workers", "2")) == 0
     out = capsys.readouterr().out
