@@ -145,11 +145,11 @@ def _no_constants(name):
     raise ValueError(f"non-standard JSON constant {name}")
 
 
-def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text):
+def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")
     out = tmp_path / "plan"
-    res = auvfleet(
+    res = cli(
         "plan",
         str(scen),
         "--algorithm",
@@ -216,6 +216,7 @@ def test_plan_writes_files_and_judges_feasibility(tmp_path, small_scenario_text)
     assert {"plan_top.png", "plan_3d.png", "convergence.png"} <= names
 
 
+@pytest.mark.slow
 def test_plan_same_seed_same_plan(tmp_path, small_scenario_text, cli):
     scen = tmp_path / "small.toml"
     scen.write_text(small_scenario_text, encoding="utf-8")

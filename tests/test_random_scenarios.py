@@ -187,6 +187,7 @@ def test_cli_random_then_validate(tmp_path, cli):
     assert (out / "terrain.npy").read_bytes() == scene.files["terrain.npy"]
 
 
+@pytest.mark.slow
 def test_cli_real_netcdf_is_the_same_bytes_in_another_process(tmp_path):
     out = tmp_path / "R"
     res = auvfleet("scenario", "random", "--seed", "3", "--kind", "real", "--out", str(out))

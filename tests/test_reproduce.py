@@ -215,6 +215,7 @@ def test_convergence_bands_are_best_so_far(swept):
             assert np.all(np.array(lo) <= np.array(med)) and np.all(np.array(med) <= hi)
 
 
+@pytest.mark.slow
 def test_tables_are_made_without_matplotlib(swept, scenario_file, tmp_path):
     """The tables are apart from the drawing: on the stored tasks, ``--no-figures`` makes
     every planning experiment's tables and report with matplotlib unimportable, and the
@@ -311,6 +312,7 @@ CSVS = (
 )
 
 
+@pytest.mark.slow
 def test_two_workers_give_byte_identical_csv(swept, scenario_file, tmp_path):
     out = swept
     assert _comparison(tmp_path, scenario_file, "--workers", "2") == 0
@@ -318,6 +320,7 @@ def test_two_workers_give_byte_identical_csv(swept, scenario_file, tmp_path):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_byte_identical_csv(swept, scenario_file, tmp_path):
     distributed = pytest.importorskip("distributed")
     out = swept
@@ -356,6 +359,7 @@ def _snapshot(tasks: Path) -> dict[str, tuple[int, bytes]]:
     return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in tasks.glob("*.json")}
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_without_recomputing(swept, scenario_file, tmp_path, capsys):
     ref = swept
     tasks = tmp_path / "tasks"
@@ -379,6 +383,7 @@ def test_killed_sweep_resumes_without_recomputing(swept, scenario_file, tmp_path
         assert (tmp_path / name).read_bytes() == (ref / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_sigterm_stops_the_worker_pool_and_the_sweep_resumes(scenario_file, tmp_path, capsys):
     tasks = tmp_path / "tasks"
     proc = _start(scenario_file, tmp_path, workers=2)
@@ -451,6 +456,7 @@ def test_unknown_scenario_exits_2(tmp_path, capsys):
     assert not (tmp_path / "tasks").exists()
 
 
+@pytest.mark.slow
 def test_unreachable_dask_scheduler_is_a_one_line_error(scenario_file, tmp_path, capsys):
     code, _, err = _cli(
         capsys,

@@ -135,6 +135,7 @@ def test_environment_accepts_a_loaded_scenario(scene):
 # --- the currents figure -------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_plot_currents_writes_png(scene, tmp_path):
     env, _ = scene
     target = tmp_path / "currents.png"
@@ -223,6 +224,7 @@ def test_failed_save_leaves_no_file(small_text, tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["currents.png"]
 
 
+@pytest.mark.slow
 def test_small_scene_renders(small_text, tmp_path):
     loaded = parse_scenario(small_text)
     env = build_environment(loaded.scenario)

@@ -110,6 +110,7 @@ def _red_artists(fig) -> list:
 # --- every figure writes a PNG, atomically ---------------------------------------------------
 
 
+@pytest.mark.slow
 def test_every_figure_writes_a_png(planned, tmp_path):
     env, scenario, result = planned
     out = tmp_path / "figs"  # a missing folder is created
