@@ -30,7 +30,7 @@ that keeps the still parts), in software in a browser without a GPU:
   4th node, 51 × 51 nodes, 5,000 triangles);
 - the slider has at most :data:`MAX_FRAMES` frames: one every s-th sample of the
   mission's trace, s = ceil((samples − 1) / (MAX_FRAMES − 1)), and the last one (the
-  default mission: 268 steps of 0.5 s, a frame every 1 s); a frame holds the AUVs' and
+  default mission: a frame every 1 s, every other step of 0.5 s); a frame holds the AUVs' and
   obstacles' positions at that step exactly as ``trajectories.csv`` / ``obstacles.csv``
   give them (an AUV that has arrived stays at its last row);
 - a track shows at most :data:`MAX_TRACK_POINTS` points per AUV (every s-th row and the
