@@ -1,5 +1,6 @@
-"""The output folders of ``auvfleet env``, ``plan``, ``run`` and ``init-quality``: what
-belongs together is marked, and a new run never mixes with an older one.
+"""The output folders of ``auvfleet env``, ``plan``, ``run``, ``init-quality`` and
+``pareto`` (:data:`DEFAULT_FOLDERS`): what belongs together is marked, and a new run never
+mixes with an older one.
 
 Every such command writes, beside its files, a manifest ``auvfleet.json``::
 
