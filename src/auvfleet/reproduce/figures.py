@@ -85,6 +85,21 @@ def _figure(out: Path, name: str) -> Path:
     return out / "figures" / name
 
 
+def _numbered(number: int | None, name: str) -> tuple[str, str]:
+    """File stem and caption prefix of a figure the paper numbers (or does not)."""
+    if number:
+        return f"fig{number:02d}_{name}", f"Fig. {number}"
+    return f"extra_{name}", "Not in the paper"
+
+
+def _two_views(section: Section, out: Path, stem: str, plots, args: tuple, caption) -> None:
+    """Draw ``stem``'s view from above and in 3-D (``plots``, each called with ``args``
+    and its file) and list both in ``section`` with ``caption(view)``."""
+    for view, plot in zip(("top", "3d"), plots, strict=True):
+        plot(*args, _figure(out, f"{stem}_{view}.png"))
+        section.figures.append(FigureRef(f"figures/{stem}_{view}.png", caption(view)))
+
+
 def _rerun_plan(setup: Setup, algorithm: str, seed: int, params, expected: dict, problems):
     """Plan one task again here for its figures; note it if it differs from the stored."""
     from auvfleet.planning.plan import plan_fleet
@@ -232,24 +247,24 @@ def draw_comparison_plan(setup: Setup, out: Path, section: Section, a: str) -> N
     i = median_index([p["total_fitness"] for p in ps], setup.seeds)
     seed = setup.seeds[i]
     scene, plan = _rerun_plan(setup, a, seed, setup.budget(), ps[i], section.problems)
-    stem = f"fig{fig_no[a]:02d}_{a}" if fig_no[a] else f"extra_{a}"
-    plot_plan_top(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_top.png"))
-    plot_plan_3d(scene.env, setup.loaded.scenario, plan, _figure(out, f"{stem}_3d.png"))
-    what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
+    stem, what = _numbered(fig_no[a], a)
     verdict = (
         "feasible"
         if ps[i]["feasible"]
         else f"INFEASIBLE: {ps[i]['violations']} violations marked ✕"
     )
-    for view in ("top", "3d"):
-        section.figures.append(
-            FigureRef(
-                f"figures/{stem}_{view}.png",
-                f"{what}: {NAMES[a]}'s median plan (seed {seed}, total fitness "
-                f"{fmt(ps[i]['total_fitness'], 1)}, {verdict}), "
-                + ("from above." if view == "top" else "in 3-D."),
-            )
-        )
+    _two_views(
+        section,
+        out,
+        stem,
+        (plot_plan_top, plot_plan_3d),
+        (scene.env, setup.loaded.scenario, plan),
+        lambda view: (
+            f"{what}: {NAMES[a]}'s median plan (seed {seed}, total fitness "
+            f"{fmt(ps[i]['total_fitness'], 1)}, {verdict}), "
+            + ("from above." if view == "top" else "in 3-D.")
+        ),
+    )
 
 
 def draw_comparison_curves(setup: Setup, out: Path, section: Section) -> None:
@@ -294,19 +309,19 @@ def draw_dynamic_mission(setup: Setup, out: Path, section: Section, a: str) -> N
         section.problems.append(
             f"{a} seed {seed}: the mission re-run for the figure differs from the stored one"
         )
-    stem = f"fig{fig_no[a]:02d}_{a}_mission" if fig_no[a] else f"extra_{a}_mission"
-    plot_mission_top(scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_top.png"))
-    plot_mission_3d(scene.env, setup.loaded.scenario, mission, _figure(out, f"{stem}_3d.png"))
-    what = f"Fig. {fig_no[a]}" if fig_no[a] else "Not in the paper"
-    for view in ("top", "3d"):
-        section.figures.append(
-            FigureRef(
-                f"figures/{stem}_{view}.png",
-                f"{what}: the mission after {NAMES[a]}'s global plan (seed {seed}, the "
-                f"median by energy), {'from above' if view == 'top' else 'in 3-D'}; "
-                "red balls mark where the executed track departs from the global path.",
-            )
-        )
+    stem, what = _numbered(fig_no[a], f"{a}_mission")
+    _two_views(
+        section,
+        out,
+        stem,
+        (plot_mission_top, plot_mission_3d),
+        (scene.env, setup.loaded.scenario, mission),
+        lambda view: (
+            f"{what}: the mission after {NAMES[a]}'s global plan (seed {seed}, the "
+            f"median by energy), {'from above' if view == 'top' else 'in 3-D'}; "
+            "red balls mark where the executed track departs from the global path."
+        ),
+    )
 
 
 def draw_dynamic_curves(setup: Setup, out: Path, section: Section) -> None:
