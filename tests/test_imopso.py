@@ -84,12 +84,12 @@ class PenalisedSphere:
         base = np.sum((X - 0.8) ** 2, axis=1)
         return base, np.sum(np.maximum(np.abs(X) - 1.0, 0.0), axis=1)
 
-    def penalty_factor(self, progress):
-        return 1.0 + 9.0 * progress
+    def part_factors(self, progress):
+        return 1.0, 1.0 + 9.0 * progress
 
     def evaluate(self, X, progress=1.0):
         base, penalty = self.evaluate_parts(X)
-        return base + self.penalty_factor(progress) * penalty
+        return base + self.part_factors(progress)[1] * penalty
 
 
 def run(problem, seed=0, **params):
@@ -414,7 +414,7 @@ def test_local_search_slots_are_the_worst_particles_and_shrink():
 
     class Watched(IMOPSO):
         def _after_move(self, problem, rng, iteration, X, V):
-            current = self._rescore(*self._X_parts, self._progress(iteration))
+            current = self._rescore(self._X_parts, self._progress(iteration))
             trial, V = super()._after_move(problem, rng, iteration, X, V)
             slots = np.flatnonzero(self._kind == 1)
             assert set(slots) == set(np.argsort(current, kind="stable")[-2:])

@@ -100,7 +100,8 @@ def constraint_violation(terms: FleetTerms) -> np.ndarray:
 class MOEvaluation:
     """Objectives ``F`` (P, k), violation ``cv`` (P,) ≥ 0 and weighted sum ``J`` (P,) at
     the final penalty, with J's two parts: J(t) = ``base`` + factor(t)·``penalty`` (the
-    dynamic penalty, :meth:`~auvfleet.planning.problem.FleetPathProblem.evaluate_parts`)."""
+    dynamic penalty, :func:`~auvfleet.planning.objectives.penalty_parts`), at the fixed
+    weights whatever ``[planner.weights] schedule`` says (docs/decisions.md)."""
 
     F: np.ndarray
     cv: np.ndarray

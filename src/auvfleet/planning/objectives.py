@@ -18,10 +18,12 @@ counted as a hard violation.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import get_args
 
 import numpy as np
 
 from auvfleet.environment.environment import Environment
+from auvfleet.scenario.model import WeightSchedule
 
 #: Share of the turning radius and climb limits kept in reserve by the planner: it
 #: measures them on its S samples, the validator on the spline itself.
@@ -38,6 +40,11 @@ ENERGY_DEFINITION = (
     "(v ground velocity [m/s], a acceleration [m/s^2], c current [m/s], dt [s]; alpha, "
     "beta, gamma of [planner.energy]; Sun & Lv 2025 f3), in arbitrary units, not joules"
 )
+
+#: The schedules of J's weights over the optimiser's progress t/T (the w_i(t) of §5.2;
+#: docs/model.md): ``"fixed"`` keeps them; ``"safety-first"`` starts with the threat and
+#: separation weights raised and the energy weight lowered, and ends at the fixed weights.
+WEIGHT_SCHEDULES: tuple[str, ...] = get_args(WeightSchedule)
 
 
 @dataclass(frozen=True)
@@ -84,6 +91,18 @@ class FleetSettings:
     altitude_tolerance: float = np.inf
     turn_radius: np.ndarray | None = None  # (M,) V / ω_max [m]
     climb_limit: np.ndarray | None = None  # (M,) w_max / V
+    # The time-varying weights of §5.2 (see :meth:`schedule_factors`); A = ``weight_amplitude``.
+    weight_schedule: str = "fixed"
+    weight_amplitude: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.weight_schedule not in WEIGHT_SCHEDULES:
+            raise ValueError(
+                f"weight_schedule must be one of {', '.join(WEIGHT_SCHEDULES)}, "
+                f"got {self.weight_schedule!r}"
+            )
+        if not 0.0 <= self.weight_amplitude < np.inf:
+            raise ValueError(f"weight_amplitude must be >= 0, got {self.weight_amplitude!r}")
 
     @property
     def altitude_floor(self) -> np.ndarray:
@@ -124,6 +143,29 @@ class FleetSettings:
     def penalty_factor(self, progress: float) -> float:
         """The dynamic penalty's growth 1 + 9·t/T at optimiser progress t/T in [0, 1]."""
         return 1.0 + 9.0 * float(np.clip(progress, 0.0, 1.0))
+
+    def schedule_factors(self, progress: float) -> tuple[float, float]:
+        """The weight schedule's factors ``(s, e)`` at optimiser progress t/T in [0, 1].
+
+        The threat and separation weights are s·w_T and s·w_sep, the energy weight e·w_E.
+        ``"safety-first"``: s = 1 + A·(1 − t/T) and e = 1 / s, from (1 + A, 1 / (1 + A))
+        at the start to exactly (1, 1), the fixed weights, at t/T = 1; ``"fixed"``: (1, 1).
+        """
+        if self.weight_schedule == "fixed":
+            return 1.0, 1.0
+        safety = 1.0 + self.weight_amplitude * (1.0 - float(np.clip(progress, 0.0, 1.0)))
+        return safety, 1.0 / safety
+
+    def part_factors(self, progress: float) -> tuple[float, ...]:
+        """The factors c_k(t) of J's parts (:func:`fitness_parts`): J(t) = Σ_k c_k(t)·part_k.
+
+        ``(1, 1 + 9·t/T)`` for the fixed weights; with a schedule
+        ``(1, s − 1, e − 1, 1 + 9·t/T)``, which at t/T = 1 is ``(1, 0, 0, 10)``.
+        """
+        if self.weight_schedule == "fixed":
+            return 1.0, self.penalty_factor(progress)
+        safety, energy = self.schedule_factors(progress)
+        return 1.0, safety - 1.0, energy - 1.0, self.penalty_factor(progress)
 
 
 def topology_pairs(n_auvs: int, topology: str) -> np.ndarray:
@@ -173,15 +215,41 @@ class FleetTerms:
 
 
 def total_fitness(terms: FleetTerms, settings: FleetSettings, progress: float = 1.0):
-    """J (§5.2; docs/model.md) per plan, shape (P,), with the dynamic penalty at ``progress``.
+    """J (§5.2; docs/model.md) per plan, shape (P,), with the weights and the dynamic
+    penalty at optimiser progress ``progress`` = t/T.
 
-    J = w_L·L + w_E·E + w_S·S + w_T·T + w_sep·f2 + μ(t)·(g1 + g2) + μ_V(t)·V, where the
-    per-AUV terms are summed over the fleet and V = violating samples + penetration depth
-    [m] + time-grid points closer than d_safe + their shortfall [m]. Reported values use
-    ``progress = 1`` (the final, fixed penalty).
+    J(t) = w_L·L + e(t)·w_E·E + w_S·S + s(t)·(w_T·T + w_sep·f2) + μ(t)·(g1 + g2) + μ_V(t)·V,
+    where the per-AUV terms are summed over the fleet, V = violating samples + penetration
+    depth [m] + time-grid points closer than d_safe + their shortfall [m], and (s, e) is
+    the weight schedule (:meth:`FleetSettings.schedule_factors`). Reported values use
+    ``progress = 1``: the fixed weights and the final penalty.
+    """
+    return combine_parts(fitness_parts(terms, settings), settings.part_factors(progress))
+
+
+def fitness_parts(terms: FleetTerms, settings: FleetSettings) -> tuple[np.ndarray, ...]:
+    """J's parts (each (P,)), to be weighted by :meth:`FleetSettings.part_factors`.
+
+    ``(base, penalty)`` of :func:`penalty_parts` for the fixed weights; with a schedule
+    ``(base, w_T·T + w_sep·f2, w_E·E, penalty)``: the terms whose weights vary, apart, so
+    that optimizers can re-score remembered plans at the current weights without
+    evaluating them again. The penalty is always the last part.
     """
     base, penalty = penalty_parts(terms, settings)
-    return base + settings.penalty_factor(progress) * penalty
+    if settings.weight_schedule == "fixed":
+        return base, penalty
+    s = settings
+    safety = s.w_threat * terms.threat.sum(axis=1) + s.w_separation * terms.separation
+    return base, safety, s.w_energy * terms.energy.sum(axis=1), penalty
+
+
+def combine_parts(parts, factors) -> np.ndarray:
+    """Σ_k factors[k]·parts[k], in order: with factors (1, c) it is base + c·penalty, bit
+    for bit, and a factor of 0 adds nothing."""
+    total = parts[0] * factors[0]
+    for part, factor in zip(parts[1:], factors[1:], strict=True):
+        total = total + factor * part
+    return total
 
 
 def weighted_parts(s: FleetSettings, length, energy, smoothness, threat, separation, soft, hard):

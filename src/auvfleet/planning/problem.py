@@ -22,7 +22,7 @@ from auvfleet.planning.moving import PredictedObstacles
 from auvfleet.planning.objectives import (
     FleetSettings,
     FleetTerms,
-    penalty_parts,
+    fitness_parts,
     planning_box,
     topology_pairs,
     total_fitness,
@@ -328,15 +328,20 @@ class FleetPathProblem:
         )
         return terms, t_node
 
-    def evaluate_parts(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fitness in two parts (P,) each: ``evaluate(X, t) == base + penalty_factor(t) · pen``.
+    def evaluate_parts(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Fitness in parts (P,) each: ``evaluate(X, t) == Σ_k part_factors(t)[k] · part_k``.
 
-        ``base`` holds the weighted objectives, ``pen`` the penalised constraints at their
-        initial weights; optimizers use the split to re-score remembered candidates as the
-        dynamic penalty grows.
+        The weighted objectives, the terms whose weights the schedule varies, and last the
+        penalised constraints at their initial weights (:func:`fitness_parts`); optimizers
+        use the split to re-score remembered candidates as the weights and the dynamic
+        penalty change.
         """
         terms, _ = self.terms(X)
-        return penalty_parts(terms, self.settings)
+        return fitness_parts(terms, self.settings)
+
+    def part_factors(self, progress: float) -> tuple[float, ...]:
+        """The factors of :meth:`evaluate_parts` at optimiser progress ``progress`` in [0, 1]."""
+        return self.settings.part_factors(progress)
 
     def penalty_factor(self, progress: float) -> float:
         """Growth of the dynamic penalty at optimiser progress ``progress`` in [0, 1]."""
@@ -397,6 +402,8 @@ def fleet_settings(
         energy_gamma=p.energy.gamma,
         mu_soft=p.penalty.soft,
         mu_violation=p.penalty.violation,
+        weight_schedule=p.weights.schedule,
+        weight_amplitude=p.weights.amplitude,
         time_samples=resolution.samples,
         altitude_margin=resolution.altitude_margin,
         clearance_margin=resolution.clearance_margin,

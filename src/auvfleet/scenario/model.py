@@ -327,6 +327,10 @@ class AUV(_Section):
         return max(self.altitude[0] - tolerance, 0.0)
 
 
+#: The schedules of J's weights over the optimiser's progress (see :class:`Weights`).
+WeightSchedule = Literal["fixed", "safety-first"]
+
+
 class Weights(_Section):
     """Weights of the total fitness J (§5.2; docs/model.md); the paper's weighting by default."""
 
@@ -335,6 +339,15 @@ class Weights(_Section):
     smoothness: NonNegativeFloat = 1.0
     threat: NonNegativeFloat = 100.0
     separation: NonNegativeFloat = 1.0
+    schedule: WeightSchedule = "fixed"
+    """The time-varying weights w_i(t) of §5.2 over the optimiser's progress t/T:
+    ``"safety-first"`` multiplies the threat and separation weights by
+    s = 1 + amplitude·(1 − t/T) and the energy weight by 1/s, so that the search starts
+    on safety and ends — and every reported J is scored — at the weights above;
+    ``"fixed"`` keeps them throughout (see docs/decisions.md)."""
+    amplitude: Annotated[float, Strict(), Field(ge=0, le=100)] = 1.0
+    """A of the ``"safety-first"`` schedule: the safety weights start (1 + A)-fold, the
+    energy weight at 1/(1 + A)."""
 
 
 class EnergyModel(_Section):

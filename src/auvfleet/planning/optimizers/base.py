@@ -30,17 +30,19 @@ A problem may return NaN or ±inf. Every non-finite value is replaced by +inf be
 algorithm sees it, so NaN and +inf rank worst and neither -inf nor NaN can become the
 best-so-far.
 
-Dynamic penalties
------------------
-The planning problem's fitness grows with ``progress`` (docs/model.md: μ(t) rises so that early
-search may cross constraints and late search may not). Comparing a memory scored at an early,
-small penalty with a candidate scored now would favour the stale memory: measured on the
-default scenario, GWO and BOA never improved on their initial best. So a problem may expose
-its fitness in two parts, ``evaluate_parts(X) -> (base, penalty)`` with
-``evaluate(X, progress) == base + penalty_factor(progress) * penalty``, and then
+Dynamic penalties and weights
+-----------------------------
+The planning problem's fitness changes with ``progress`` (docs/model.md: μ(t) rises so that
+early search may cross constraints and late search may not, and a weight schedule may move
+J's weights from safety to energy). Comparing a memory scored at an earlier ``progress``
+with a candidate scored now would favour the stale memory: measured on the default
+scenario, GWO and BOA never improved on their initial best. So a problem may expose its
+fitness in parts, ``evaluate_parts(X) -> (part_0, …, penalty)`` (a tuple of (n_pop,)
+arrays, the constraint penalty last) with ``part_factors(progress) -> (c_0, …)`` and
+``evaluate(X, progress) == Σ_k c_k(progress) · part_k``, and then
 
 - the algorithms' memories (PSO's personal bests, GA's parents and elites, GWO's leaders,
-  BOA's greedy memory) are re-scored at the current penalty before every comparison
+  BOA's greedy memory) are re-scored at the current ``progress`` before every comparison
   (:meth:`Optimizer._rescore`), at no extra evaluation;
 - the best-so-far — the run's answer and its ``history["best"]`` — is tracked on the final
   scale (``progress = 1``, the scale of every reported figure), so it is non-increasing and
@@ -254,9 +256,8 @@ class Optimizer:
         # A fixed variable (zero span) contributes nothing to the normalised diversity.
         self._inv_span = np.divide(1.0, span, out=np.zeros_like(span), where=span > 0)
         self._nfev = 0
-        self._has_parts = hasattr(problem, "evaluate_parts") and hasattr(problem, "penalty_factor")
-        self._last_base = np.empty(0)
-        self._last_penalty = np.empty(0)
+        self._has_parts = hasattr(problem, "evaluate_parts") and hasattr(problem, "part_factors")
+        self._last_parts: tuple[np.ndarray, ...] = ()
         self._best_x: np.ndarray | None = None
         self._best_f = np.inf
         self._best_penalty = 0.0  # the penalised part of the best's fitness (0: none)
@@ -376,22 +377,24 @@ class Optimizer:
             # The first call sets a best even if all are +inf, so it is always defined.
             self._best_x = X[i].copy()
             self._best_f = float(F_final[i])
-            self._best_penalty = float(self._last_penalty[i])
+            self._best_penalty = float(self._last_parts[-1][i])
         return F
 
-    def _rescore(self, base: np.ndarray, penalty: np.ndarray, progress: float) -> np.ndarray:
+    def _rescore(self, parts: tuple[np.ndarray, ...], progress: float) -> np.ndarray:
         """Fitness of remembered candidates at ``progress`` from their parts.
 
-        ``base`` and ``penalty`` are what :attr:`_last_base` and :attr:`_last_penalty` held
-        after the evaluation that scored them. For a problem without parts, ``base`` is the
-        fitness as evaluated and ``penalty`` is zero, so nothing changes.
+        ``parts`` is what :attr:`_last_parts` held after the evaluation that scored them
+        (or rows of it). For a problem without parts it is ``(fitness as evaluated, 0)``,
+        so nothing changes.
         """
         if not self._has_parts:
-            return base
-        factor = float(self._problem.penalty_factor(progress))
+            return parts[0]
+        factors = [float(c) for c in self._problem.part_factors(progress)]
+        total = parts[0] * factors[0]
         with np.errstate(invalid="ignore"):
-            F = base + factor * penalty
-        return np.where(np.isfinite(F), F, np.inf)
+            for part, factor in zip(parts[1:], factors[1:], strict=True):
+                total = total + factor * part
+        return np.where(np.isfinite(total), total, np.inf)
 
     @property
     def best_x(self) -> np.ndarray:
@@ -409,25 +412,23 @@ class Optimizer:
     def _call_problem(self, X: np.ndarray, progress: float) -> tuple[np.ndarray, np.ndarray]:
         """Sanitised fitness at ``progress`` and on the final scale; keeps the parts."""
         if self._has_parts:
-            base, penalty = self._problem.evaluate_parts(X)
-            base = np.asarray(base, dtype=float)
-            penalty = np.asarray(penalty, dtype=float)
-            shape = base.shape if base.shape != (X.shape[0],) else penalty.shape
+            parts = [np.asarray(part, dtype=float) for part in self._problem.evaluate_parts(X)]
         else:
-            base = np.asarray(self._problem.evaluate(X, progress), dtype=float)
-            penalty = np.zeros_like(base)
-            shape = base.shape
-        if shape != (X.shape[0],):
-            raise ValueError(
-                f"problem.evaluate returned shape {shape} for {X.shape[0]} candidates; "
-                f"expected ({X.shape[0]},)"
-            )
+            fitness = np.asarray(self._problem.evaluate(X, progress), dtype=float)
+            parts = [fitness, np.zeros_like(fitness)]
+        for part in parts:
+            if part.shape != (X.shape[0],):
+                raise ValueError(
+                    f"problem.evaluate returned shape {part.shape} for {X.shape[0]} "
+                    f"candidates; expected ({X.shape[0]},)"
+                )
         self._nfev += X.shape[0]
-        bad = ~(np.isfinite(base) & np.isfinite(penalty))
-        base = np.where(bad, np.inf, base)
-        penalty = np.where(bad, 0.0, penalty)
-        self._last_base, self._last_penalty = base, penalty
-        return self._rescore(base, penalty, progress), self._rescore(base, penalty, 1.0)
+        bad = ~np.logical_and.reduce([np.isfinite(part) for part in parts])
+        # A non-finite candidate ranks worst at every progress: +inf first, 0 elsewhere.
+        self._last_parts = tuple(
+            np.where(bad, np.inf if k == 0 else 0.0, part) for k, part in enumerate(parts)
+        )
+        return self._rescore(self._last_parts, progress), self._rescore(self._last_parts, 1.0)
 
     def _check_budget(self, iteration: int, used: int) -> None:
         if used != self.particles:
@@ -440,7 +441,7 @@ class Optimizer:
     def _record(self, X: np.ndarray, F: np.ndarray) -> None:
         # The mean goes on the same (final) scale as the best: that of the candidates
         # evaluated in this iteration, re-scored at progress 1.
-        F = self._rescore(self._last_base, self._last_penalty, 1.0)
+        F = self._rescore(self._last_parts, 1.0)
         finite = F[np.isfinite(F)]
         Z = (X - self._lower) * self._inv_span
         spread = np.linalg.norm(Z - Z.mean(axis=0), axis=1).mean()

@@ -159,7 +159,7 @@ class BOA(Optimizer):
     ) -> tuple[np.ndarray, np.ndarray]:
         self._X = self._clip(self._initial_population(problem, rng))
         self._F = self._evaluate(self._X, self._progress(0))
-        self._parts = (self._last_base, self._last_penalty)
+        self._parts = self._last_parts
         self._c = self.sensory_modality
         return self._X, self._F
 
@@ -169,7 +169,7 @@ class BOA(Optimizer):
         P = self._X.shape[0]
         progress = self._progress(iteration)
         # Rank the butterflies (and, when greedy, compare) at this iteration's penalty.
-        self._F = self._rescore(*self._parts, progress)
+        self._F = self._rescore(self._parts, progress)
         fragrance = self._c * stimulus_intensity(self._F) ** self.power_exponent
         r = rng.random(P)
         use_global = rng.random(P) < self.switch_prob
@@ -177,7 +177,7 @@ class BOA(Optimizer):
         k = (j + rng.integers(1, P, P)) % P  # distinct from j
         X = self._clip(boa_positions(self._X, self.best_x, fragrance, r, use_global, j, k))
         F = self._evaluate(X, progress)
-        parts = (self._last_base, self._last_penalty)
+        parts = self._last_parts
         if self.greedy:
             keep = F < self._F
             X = np.where(keep[:, None], X, self._X)

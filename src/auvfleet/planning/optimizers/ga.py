@@ -263,7 +263,7 @@ class GA(Optimizer):
     ) -> tuple[np.ndarray, np.ndarray]:
         self._X = self._clip(self._initial_population(problem, rng))
         self._F = self._evaluate(self._X, self._progress(0))
-        self._parts = (self._last_base, self._last_penalty)
+        self._parts = self._last_parts
         return self._X, self._F
 
     def _step(
@@ -272,7 +272,7 @@ class GA(Optimizer):
         P, n = self._X.shape
         progress = self._progress(iteration)
         # The parents were scored at the previous penalty: re-score them at this one.
-        self._F = self._rescore(*self._parts, progress)
+        self._F = self._rescore(self._parts, progress)
         n_pairs = (P + 1) // 2
         winners = tournament_selection(self._F, 2 * n_pairs, self.tournament_size, rng)
         parents = self._X[winners]
@@ -299,6 +299,6 @@ class GA(Optimizer):
         self._F = np.concatenate([self._F[elite], F_children[best_children]])
         self._parts = tuple(
             np.concatenate([old[elite], new[best_children]])
-            for old, new in zip(self._parts, (self._last_base, self._last_penalty), strict=True)
+            for old, new in zip(self._parts, self._last_parts, strict=True)
         )
         return self._X, self._F

@@ -93,7 +93,7 @@ class GWO(Optimizer):
         F = self._evaluate(self._X, self._progress(0))
         self._leaders = np.empty((0, problem.n_var))
         self._leaders_f = np.empty(0)
-        self._leaders_parts = (np.empty(0), np.empty(0))
+        self._leaders_parts = tuple(np.empty(0) for _ in self._last_parts)
         self._update_leaders(self._X, F)
         return self._X, F
 
@@ -102,7 +102,7 @@ class GWO(Optimizer):
     ) -> tuple[np.ndarray, np.ndarray]:
         a = self.a_start + (self.a_end - self.a_start) * (iteration - 1) / self.iterations
         # Leaders scored at an earlier, smaller penalty compete at this one.
-        self._leaders_f = self._rescore(*self._leaders_parts, self._progress(iteration))
+        self._leaders_f = self._rescore(self._leaders_parts, self._progress(iteration))
         shape = (3, *self._X.shape)
         r1 = rng.random(shape)
         r2 = rng.random(shape)
@@ -116,9 +116,7 @@ class GWO(Optimizer):
         pool_f = np.concatenate([self._leaders_f, F])
         pool_parts = [
             np.concatenate([old, new])
-            for old, new in zip(
-                self._leaders_parts, (self._last_base, self._last_penalty), strict=True
-            )
+            for old, new in zip(self._leaders_parts, self._last_parts, strict=True)
         ]
         # Stable: among equals the older leader keeps its rank. With P < 3 the pack's
         # best is repeated so that there are always three leaders.
@@ -126,4 +124,4 @@ class GWO(Optimizer):
         order = np.resize(order, 3)
         self._leaders = pool[order]
         self._leaders_f = pool_f[order]
-        self._leaders_parts = (pool_parts[0][order], pool_parts[1][order])
+        self._leaders_parts = tuple(part[order] for part in pool_parts)

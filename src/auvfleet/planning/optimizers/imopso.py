@@ -405,7 +405,7 @@ class IMOPSO(PSO):
     ) -> tuple[np.ndarray, np.ndarray]:
         X, F = super()._initialize(problem, rng)
         # Fitness parts of the *current* positions, to re-score them for greedy acceptance.
-        self._X_parts = (self._last_base.copy(), self._last_penalty.copy())
+        self._X_parts = tuple(part.copy() for part in self._last_parts)
         self._stall = np.zeros(self.particles, dtype=np.int64)
         self._spread0 = self._spread(X)
         self._kind = np.zeros(self.particles, dtype=np.int8)
@@ -429,7 +429,7 @@ class IMOPSO(PSO):
         kind = np.zeros(P, dtype=np.int8)
         trial = X.copy()
         if self.local_search and self.local_search_count > 0:
-            current = self._rescore(*self._X_parts, t)
+            current = self._rescore(self._X_parts, t)
             slots = np.argsort(current, kind="stable")[P - min(self.local_search_count, P) :]
             amplitude = self.beta0 * np.exp(-self.alpha * t)
             # Steps of box-normalised length ≈ amplitude, whatever the dimension.
@@ -464,17 +464,16 @@ class IMOPSO(PSO):
             return super()._step(problem, rng, iteration)
         t = self._progress(iteration)
         X_prev = self._X
-        F_prev = self._rescore(*self._X_parts, t)
+        F_prev = self._rescore(self._X_parts, t)
         parts_prev = self._X_parts
-        pbest_prev = self._rescore(*self._P_best_parts, t)
+        pbest_prev = self._rescore(self._P_best_parts, t)
         X, F = super()._step(problem, rng, iteration)
         # Greedy acceptance: a trial that is not strictly better is undone.
         undo = (self._kind != _PSO) & ~(F < F_prev)
         X = np.where(undo[:, None], X_prev, X)
         F = np.where(undo, F_prev, F)
         self._X_parts = tuple(
-            np.where(undo, old, new)
-            for old, new in zip(parts_prev, (self._last_base, self._last_penalty), strict=True)
+            np.where(undo, old, new) for old, new in zip(parts_prev, self._last_parts, strict=True)
         )
         self._X, self._F = X, F
         improved = self._P_best_f < pbest_prev

@@ -163,7 +163,7 @@ class PSO(Optimizer):
         self._P_best = X.copy()
         self._P_best_f = F.copy()
         # The personal bests' fitness in parts, to re-score them as the penalty grows.
-        self._P_best_parts = (self._last_base.copy(), self._last_penalty.copy())
+        self._P_best_parts = tuple(part.copy() for part in self._last_parts)
         self._g = int(np.argmin(F))
         return X, F
 
@@ -173,7 +173,7 @@ class PSO(Optimizer):
         w, c1, c2 = self._coefficients(iteration)
         progress = self._progress(iteration)
         # Personal bests scored at an earlier, smaller penalty are re-scored at this one.
-        self._P_best_f = self._rescore(*self._P_best_parts, progress)
+        self._P_best_f = self._rescore(self._P_best_parts, progress)
         self._g = int(np.argmin(self._P_best_f))
         shape = self._X.shape
         r1 = rng.random(shape)
@@ -190,9 +190,7 @@ class PSO(Optimizer):
         improved = F < self._P_best_f
         self._P_best[improved] = X[improved]
         self._P_best_f[improved] = F[improved]
-        for memory, new in zip(
-            self._P_best_parts, (self._last_base, self._last_penalty), strict=True
-        ):
+        for memory, new in zip(self._P_best_parts, self._last_parts, strict=True):
             memory[improved] = new[improved]
         self._g = int(np.argmin(self._P_best_f))
         self._X, self._V, self._F = X, V, F
