@@ -17,6 +17,7 @@ import pytest
 
 from auvfleet.environment.build import build_environment
 from auvfleet.mission import dwa
+from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 from auvfleet.scenario.load import parse_scenario
 
@@ -103,8 +104,8 @@ def _state(speed=1.5):
 
 def _candidates(env, state, limits, hazards, neighbours, cfg):
     """The candidates ``dwa_step`` samples, their rollouts and their admissibility."""
-    lo, hi = dwa.dynamic_window(state, limits, DT, cfg.horizon)
-    targets = dwa.sample_controls(
+    lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
+    targets = sample_controls(
         lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution, (limits.cruise_speed,), (0.0,)
     )
     r = dwa._roll(env, 0.0, state, limits, targets, DT, cfg.horizon, cfg, hazards)

@@ -1,6 +1,7 @@
 """Improved Dynamic Window Approach for one AUV (Sun & Lv 2025 §4, §5.4).
 
-One call of :func:`dwa_step` samples the dynamic window, rolls every candidate out over
+One call of :func:`dwa_step` samples the dynamic window
+(:mod:`auvfleet.mission.dwa_candidates`), rolls every candidate out over
 the horizon at once (arrays of shape (C, T_p, 3), no loop over candidates), discards the
 inadmissible ones, scores the rest on the four normalised cost terms with the softmax
 time-varying weights (plus the collaborative cost when a neighbour is in the trigger band)
@@ -36,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from auvfleet.mission._kernels import best_candidate, rollout_kernel, static_at
+from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls, step_targets
 from auvfleet.mission.prediction import collision_probability
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 
@@ -46,8 +48,6 @@ __all__ = [
     "Neighbour",
     "cost_weights",
     "dwa_step",
-    "dynamic_window",
-    "sample_controls",
 ]
 
 
@@ -192,70 +192,6 @@ class Decision:
     collision_probability: float = 0.0
     weights: np.ndarray = field(default_factory=lambda: np.zeros(4))
     d_safe_dynamic: float = 0.0
-
-
-def dynamic_window(state: VehicleState, limits: VehicleLimits, dt: float, steps: int = 1):
-    """Controls reachable within ``steps`` steps: (low (3,), high (3,)) of (v, ω, w).
-
-    With ``steps = 1`` this is the paper's dynamic window [v ± a_max·Δt] × [ω ± α_max·Δt]
-    × [w ± a_z·Δt] ∩ limits.
-    """
-    h = dt * steps
-    v, om, w = state.speed, state.yaw_rate, state.vertical_speed
-    lo = np.array(
-        [
-            max(0.0, v - limits.max_accel * h),
-            max(-limits.max_yaw_rate, om - limits.max_yaw_accel * h),
-            max(-limits.max_vertical_speed, w - limits.max_vertical_accel * h),
-        ]
-    )
-    hi = np.array(
-        [
-            min(limits.max_speed, v + limits.max_accel * h),
-            min(limits.max_yaw_rate, om + limits.max_yaw_accel * h),
-            min(limits.max_vertical_speed, w + limits.max_vertical_accel * h),
-        ]
-    )
-    return lo, np.maximum(hi, lo)
-
-
-def sample_controls(
-    lo, hi, samples: int, vertical_levels: int, yaw_step: float, extra_speeds=(), extra_yaw=()
-) -> np.ndarray:
-    """Candidate targets (C, 3): a (v, ω) grid of about ``samples`` points, ω spaced by
-    about ``yaw_step`` (at least 3 values), plus the given extra speeds and yaw rates
-    (e.g. the cruise speed, the controls in force) where they are inside the window,
-    times ``vertical_levels`` levels of w."""
-    width = hi[1] - lo[1]
-    n_om = int(np.clip(np.ceil(width / max(yaw_step, 1e-9) - 1e-9) + 1, 3, max(samples // 2, 3)))
-    # The extras count towards the K samples.
-    extra_v = sorted({x for x in extra_speeds if lo[0] <= x <= hi[0]})
-    extra_om = sorted({x for x in extra_yaw if lo[1] <= x <= hi[1]})
-    n_v = max(2, round(samples / (n_om + len(extra_om))) - len(extra_v))
-    v = sorted(set(_grid(lo[0], hi[0], n_v)) | set(extra_v))
-    om = sorted(set(_grid(lo[1], hi[1], n_om)) | set(extra_om))
-    w = _grid(lo[2], hi[2], vertical_levels) if vertical_levels > 1 else [0.5 * (lo[2] + hi[2])]
-    out = np.empty((len(v), len(om), len(w), 3))
-    out[..., 0] = np.array(v)[:, None, None]
-    out[..., 1] = np.array(om)[None, :, None]
-    out[..., 2] = np.array(w)[None, None, :]
-    return out.reshape(-1, 3)
-
-
-@functools.lru_cache(maxsize=256)
-def _cached_targets(lo, hi, samples, levels, yaw_step, speeds) -> np.ndarray:
-    out = sample_controls(np.array(lo), np.array(hi), samples, levels, yaw_step, speeds, (0.0,))
-    out.flags.writeable = False
-    return out
-
-
-def _grid(a: float, b: float, n: int) -> list[float]:
-    """n evenly spaced floats from a to b (a plain-Python linspace: cheaper for n ≈ 10)."""
-    a, b = float(a), float(b)
-    if n < 2 or b <= a:
-        return [a]
-    step = (b - a) / (n - 1)
-    return [a + i * step for i in range(n - 1)] + [b]
 
 
 def _norm(a: np.ndarray) -> np.ndarray:
@@ -418,6 +354,56 @@ def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, th
 AIM_BEYOND = 0.25
 
 
+def _goal_reference(position, limits: VehicleLimits, goal, beyond, reach: float):
+    """Where the goal term steers and the reference speed of the energy term.
+
+    Parameters
+    ----------
+    position : ndarray, shape (3,)
+        The vehicle [m].
+    limits : VehicleLimits
+    goal : ndarray, shape (3,)
+        The local goal [m].
+    beyond : array_like, shape (3,) or None
+        The next local goal when ``goal`` is passed on the way, else None [m].
+    reach : float
+        How far the horizon reaches at the top speed [m].
+
+    Returns
+    -------
+    aim : ndarray, shape (3,)
+        The point the heading error is measured to [m]: ``goal``, or for a goal passed on
+        the way a point ``AIM_BEYOND`` of the reach past it towards ``beyond``.
+    v_ref : float
+        The cruise speed, or less where the goal is steeper than the vertical speed limit
+        allows at cruise [m/s].
+
+    Notes
+    -----
+    The global path is not planned with the vertical speed limit: at v = w_max·Δh/|Δz|
+    the vehicle reaches the goal's depth as it reaches the goal, instead of passing over
+    it and circling back. For a goal passed on the way the path goes on beyond it, so the
+    climb can go on over the horizon's reach past it, and the heading term steers towards
+    the next goal. Measured on this goal alone, Δh shrank as the vehicle neared each
+    segmentation point and it slowed before every one (to 1.0–1.25 m/s) and sped up after
+    it; and a rollout ending next to the goal read a small lateral offset as a large
+    heading error.
+    """
+    to_goal = goal - position
+    dz = abs(float(to_goal[2]))
+    dh = math.hypot(float(to_goal[0]), float(to_goal[1]))
+    passing = beyond is not None
+    aim = goal
+    if passing:
+        on = np.asarray(beyond, dtype=np.float64) - goal
+        aim = goal + on * min(1.0, AIM_BEYOND * reach / max(float(_norm(on)), 1e-9))
+    v_ref = float(limits.cruise_speed)
+    if dz > 1e-9:
+        run = dh + reach if passing else dh
+        v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * run / dz))
+    return aim, v_ref
+
+
 def dwa_step(
     env,
     t: float,
@@ -466,49 +452,17 @@ def dwa_step(
     """
     goal = np.asarray(goal, dtype=np.float64)
     steps = cfg.horizon
-    # The reference speed of the energy term: the cruise speed, or less where the local
-    # goal is steeper than the vertical speed limit allows at cruise (the global path is
-    # not planned with that limit): at v = w_max·Δh/|Δz| the vehicle reaches the goal's
-    # depth as it reaches the goal, instead of passing over it and circling back.
-    to_goal = goal - state.position
-    dz = abs(float(to_goal[2]))
-    dh = math.hypot(float(to_goal[0]), float(to_goal[1]))
     reach = max(limits.max_speed * steps * dt, 1e-9)
-    # A goal the vehicle passes on its way: the path goes on beyond it, so the climb can
-    # go on over the horizon's reach past it, and the heading term steers towards the next
-    # goal. Measured on this goal alone, Δh shrank as the vehicle neared each segmentation
-    # point and it slowed before every one (to 1.0–1.25 m/s) and sped up after it; and a
-    # rollout ending next to the goal read a small lateral offset as a large heading error.
     passing = beyond is not None
-    aim = goal
-    if passing:
-        on = np.asarray(beyond, dtype=np.float64) - goal
-        aim = goal + on * min(1.0, AIM_BEYOND * reach / max(float(_norm(on)), 1e-9))
-    v_ref = float(limits.cruise_speed)
-    if dz > 1e-9:
-        run = dh + reach if passing else dh
-        v_ref = min(v_ref, max(0.3 * v_ref, limits.max_vertical_speed * run / dz))
+    aim, v_ref = _goal_reference(state.position, limits, goal, beyond, reach)
     # Targets are sampled over what the horizon can reach and approached at the
     # acceleration limits (decision, docs/decisions.md): a vehicle at rest in a current
     # can then see that speeding up takes it clear, which a control held from the
     # one-step window cannot show. The control applied now is always in that window.
     lo, hi = dynamic_window(state, limits, dt, steps)
     yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
-    # The cruise speed, the reference speed (to 0.05 m/s) and straight ahead are always
-    # candidates: without the reference speed, a vehicle at rest 2.7 m from its last goal
-    # had only 0 and 1 m/s below cruise, the one short of the goal and the other past it,
-    # and stayed at rest. With the scenarios' limits the horizon's window is the whole
-    # control range, so the set repeats from step to step and is cached.
-    speeds = (float(limits.cruise_speed),)
-    if v_ref < limits.cruise_speed - 0.025:
-        speeds += (round(v_ref / 0.05) * 0.05,)
-    targets = _cached_targets(
-        tuple(lo.tolist()),
-        tuple(hi.tolist()),
-        cfg.samples,
-        cfg.vertical_levels,
-        round(yaw_step, 12),
-        speeds,
+    targets = step_targets(
+        lo, hi, cfg.samples, cfg.vertical_levels, yaw_step, limits.cruise_speed, v_ref
     )
     r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
     slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
@@ -586,7 +540,7 @@ def dwa_step(
         cfg.collab_weight if band else 0.0,
         # The goal term counts progress up to the reference speed's (kernel's notes):
         # without it, 1.75 and 2 m/s tied with the cruise speed and the speed chattered.
-        max(float(_norm(to_goal)) - v_ref * steps * dt, 0.0),
+        max(float(_norm(goal - state.position)) - v_ref * steps * dt, 0.0),
         # A goal to stop at (the last, or a waiting AUV's start): the heading error counts
         # in proportion to the distance left, up to the horizon's reach. At full weight,
         # every rollout that moved went past a goal nearer than the least speed's reach
