@@ -17,7 +17,8 @@ where the timing needs adjusting, and puts segmentation points on them, the loca
 4. **follow and re-plan** — arrivals are noted, local goals advance, and an AUV that
    strays more than ``replan_deviation`` from its route, makes no progress along it for
    ``stuck_time``, or whose route is predicted to meet a moving obstacle, has the rest of
-   its route re-planned (rolling, validated; :mod:`auvfleet.mission.replan`);
+   its route re-planned (rolling, validated; :mod:`auvfleet.mission.replan_trigger`
+   decides, :mod:`auvfleet.mission.replan` plans);
 5. **record** — a row of the trace (:mod:`auvfleet.mission.trace`).
 
 Between steps the per-AUV state (:class:`AUVState`) can be read: where each AUV is, what
@@ -40,23 +41,15 @@ import numpy as np
 
 from auvfleet.mission.dwa import DWAConfig, Hazards, Neighbour, Safety, dwa_step
 from auvfleet.mission.metrics import MissionMetrics, collisions_found, deviation_markers
-from auvfleet.mission.replan import adapt_replan_weights, replan_remaining
+from auvfleet.mission.replan_trigger import ReplanTrigger
 from auvfleet.mission.result import MissionResult
-from auvfleet.mission.route import (
-    Route,
-    initial_heading,
-    path_length,
-    polyline_distance,
-    reference_route,
-    route_conflict,
-)
+from auvfleet.mission.route import Route, initial_heading, polyline_distance, reference_route
 from auvfleet.mission.smoothing import smooth_fleet
 from auvfleet.mission.trace import TraceRecorder
 from auvfleet.mission.tracking import ObstacleTracker
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState, advance
 from auvfleet.planning.channel_injection import DEFAULT_WEIGHTS
-from auvfleet.planning.moving import PredictedObstacles
-from auvfleet.planning.plan import PlanResult, full_params, scenario_envelopes
+from auvfleet.planning.plan import PlanResult, scenario_envelopes
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
 
@@ -67,10 +60,6 @@ _MOTION, _SENSING, _REPLAN = range(3)
 # Steps between updates of the local obstacle density at each AUV (it changes slowly and
 # costs a disc integral).
 _DENSITY_EVERY = 8
-# Steps between checks of each AUV's remaining route against the obstacles' forecast.
-_CONFLICT_EVERY = 10
-# Longest detour a re-plan for a predicted conflict may add, in units of d_safe.
-_DETOUR_LIMIT = 4.0
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
@@ -263,14 +252,6 @@ class FleetSimulation:
         else:
             headings = np.asarray(initial_headings, dtype=np.float64).reshape(self.fleet_size)
             self._headings = [float(h) for h in headings]
-        # Re-planning with prediction (§3.1.3): the forecast over the re-plan's horizon, and
-        # the channel-score weights each AUV's re-plans adapt.
-        self._predictive = ms.replan_prediction and len(env.dynamic) > 0
-        self._forecast_steps = max(1, round(ms.replan_horizon / self.dt))
-        self._replan_params = full_params(scenario, algorithm, {})
-        self._adapts = (
-            self._replan_params.get("seeding") == "channels" and "eta" in self._replan_params
-        )
         self.reset()
 
     @property
@@ -296,7 +277,6 @@ class FleetSimulation:
         streams = np.random.SeedSequence([self.seed, 5]).spawn(3)
         self._rng_motion = np.random.default_rng(streams[_MOTION])
         self._rng_sense = np.random.default_rng(streams[_SENSING])
-        self._replan_seeds = np.random.default_rng(streams[_REPLAN])
         horizon = self.config.horizon
         self.auvs = []
         for m, a in enumerate(self.scenario.auvs):
@@ -329,6 +309,15 @@ class FleetSimulation:
         )
         self._ranges = np.array([lim.sensing_range for lim in self._limits])
         self.metrics = MissionMetrics(self.names, [len(r.seg_idx) for r in self._routes])
+        self._replanning = ReplanTrigger(
+            self.scenario,
+            self.env,
+            self._tracker,
+            self.metrics,
+            np.random.default_rng(streams[_REPLAN]),
+            algorithm=self.algorithm,
+            dt=self.dt,
+        )
         self.recorder = TraceRecorder()
         self.t = 0.0
         self.steps = 0
@@ -482,12 +471,10 @@ class FleetSimulation:
             auv.departed = self.t >= auv.departure
 
     def _follow_and_replan(self, order) -> None:
-        """Arrivals, progress and local goals; re-plans for AUVs that strayed, got stuck
-        or whose route meets a predicted obstacle."""
+        """Arrivals, progress and local goals; then, for each AUV under way, the re-plan
+        trigger (:class:`~auvfleet.mission.replan_trigger.ReplanTrigger`)."""
         ms = self.scenario.mission
-        # One forecast per step, made when the first AUV needs it.
-        forecast: PredictedObstacles | None = None
-        forecast_made = False
+        self._replanning.new_step(self.t, self.steps, self.obstacles)
         for m in order:
             auv = self.auvs[m]
             if np.linalg.norm(auv.position - auv.goal) <= ms.goal_tolerance:
@@ -495,29 +482,7 @@ class FleetSimulation:
                 continue
             if not auv.departed:
                 continue
-            deviation = self._follow(m)
-            stuck = self.t - auv.last_progress_time > ms.stuck_time
-            strayed = deviation > ms.replan_deviation
-            may_replan = (
-                auv.replans < ms.max_replans
-                and self.t - auv.last_replan_time >= 0.5 * ms.stuck_time
-            )
-            if not may_replan:
-                continue
-            checks_route = self.steps % _CONFLICT_EVERY == 0
-            if self._predictive and not forecast_made and (stuck or strayed or checks_route):
-                forecast = self._tracker.forecast(
-                    self.obstacles,
-                    self._forecast_steps,
-                    margin=self.safety.delta_min,
-                    alpha=ms.prediction_blend,
-                )
-                forecast_made = True
-            conflict = None
-            if forecast is not None and not (stuck or strayed) and checks_route:
-                conflict = self._new_conflict(auv, forecast)
-            if stuck or strayed or conflict:
-                self._replan(m, deviation, stuck, strayed, conflict, forecast)
+            self._replanning.check(m, auv, self._follow(m))
 
     def _arrive(self, m: int) -> None:
         auv = self.auvs[m]
@@ -551,81 +516,6 @@ class FleetSimulation:
             route.segment += 1
             self.metrics.log(self.t, m, "segment", str(route.segment))
         return dev
-
-    def _new_conflict(self, auv: AUVState, forecast: PredictedObstacles) -> str | None:
-        """The obstacle the rest of the route is predicted to meet, once per obstacle
-        until that conflict clears: the local planner handles what a re-plan could not."""
-        ms = self.scenario.mission
-        met = route_conflict(
-            auv.route,
-            auv.progress_arc,
-            auv.limits.cruise_speed,
-            forecast,
-            0.5 * ms.replan_horizon,
-        )
-        if met is None:
-            auv.handled_conflicts.clear()
-            return None
-        if met in auv.handled_conflicts:
-            return None
-        auv.handled_conflicts.add(met)
-        return met
-
-    def _replan(self, m: int, deviation: float, stuck: bool, strayed: bool, conflict, forecast):
-        """Re-plan the rest of AUV ``m``'s route from where it is; adopt the new route
-        when the validator accepts it (and, for a predicted conflict, the detour is short)."""
-        auv = self.auvs[m]
-        ms = self.scenario.mission
-        t = self.t
-        auv.last_replan_time = t
-        new_route = replan_remaining(
-            self.scenario,
-            self.env,
-            m,
-            auv.position,
-            algorithm=self.algorithm,
-            seed=int(self._replan_seeds.integers(2**31)),
-            particles=ms.replan_particles,
-            iterations=ms.replan_iterations,
-            forecast=forecast,
-            weights=auv.channel_weights,
-        )
-        why = (
-            "stuck"
-            if stuck
-            else f"deviation {deviation:.1f} m"
-            if strayed
-            else f"predicted conflict with {conflict}"
-        )
-        if forecast is not None:
-            why += f"; forecast of {int(np.isfinite(forecast.observed[:, 0]).sum())} obstacles"
-        if not new_route.feasible:
-            if new_route.predicted_conflicts:
-                why += f"; {new_route.predicted_conflicts} predicted conflicts"
-            self.metrics.log(t, m, "replan_failed", why)
-            return
-        longer = path_length(new_route.points) - auv.remaining
-        if conflict and longer > _DETOUR_LIMIT * self.scenario.safety.d_safe:
-            # A way round an obstacle that is still ahead is worth a detour of a few
-            # d_safe, not a new route: the local planner yields to it instead.
-            why += f"; {longer:.0f} m longer, kept the route"
-            self.metrics.log(t, m, "replan_failed", why)
-            return
-        auv.replans += 1
-        self.metrics.predicted_replans[m] += forecast is not None
-        auv.route = reference_route(self.env, new_route.points, t + new_route.t, self.scenario)
-        self.metrics.add_route(m, len(auv.route.seg_idx))
-        auv.progress_arc = 0.0
-        auv.last_progress_time = t
-        self.metrics.log(t, m, "replan", why)
-        if self._adapts:
-            # The weights for this AUV's next re-plan (§3.1.3).
-            w = adapt_replan_weights(
-                new_route.problem, auv.channel_weights, float(self._replan_params["eta"])
-            )
-            auv.channel_weights = tuple(float(v) for v in w)
-            self.metrics.weight_adaptations[m] += 1
-            self.metrics.log(t, m, "weights", ", ".join(f"{v:.3f}" for v in auv.channel_weights))
 
     def _record(self) -> None:
         self.recorder.record(
