@@ -9,6 +9,7 @@ import pytest
 
 from auvfleet.mission.fleet import FleetSimulation
 from auvfleet.mission.simulate import run_mission
+from auvfleet.scenario.load import parse_scenario
 from test_mission import auv, build, open_water, straight_plan
 
 CROSSER = """
@@ -92,3 +93,43 @@ def test_state_can_be_read_and_the_mission_restarted_between_steps(mission):
     while not sim.done:
         sim.step()
     assert_same_mission(sim.result(), expected)
+
+
+def test_energy_after_a_replan_is_counted_on_the_new_routes_segments():
+    # The plan starts 15 m to the side of the AUV: it strays from its route at once
+    # (replan_deviation 12 m) and re-plans; the new route's local goals get the columns
+    # after the first route's in the energy matrix.
+    goal = (110.0, 40.0, 25.0)
+    budget = "replan_particles = 20\nreplan_iterations = 20"
+    scenario, env = build(open_water(auv("a", (10.0, 40.0, 25.0), goal), mission=budget))
+    aside = parse_scenario(open_water(auv("a", (10.0, 55.0, 25.0), goal))).scenario
+    sim = FleetSimulation(scenario, env, straight_plan(aside), seed=0)
+    a = sim.auvs[0]
+    route, route_start = a.route, 0  # the route flown and its first column
+    first_route = len(route.seg_idx)
+    spent_after_replan = spent_total = 0.0
+    while not sim.done:
+        pursued = route_start + a.segment
+        before = np.array(sim.metrics.energy[0])
+        sim.step()
+        row = np.array(sim.metrics.energy[0])
+        spent = row[: before.size] - before
+        # The step's energy is counted against the local goal pursued while it flew.
+        assert set(np.flatnonzero(spent)) <= {pursued}
+        spent_total += spent.sum()
+        spent_after_replan += spent.sum() if route_start else 0.0
+        if a.route is not route:  # a re-plan was adopted: its goals follow the old ones
+            route_start += len(route.seg_idx)
+            route = a.route
+            assert row.size == route_start + len(route.seg_idx)
+            assert not row[route_start:].any()
+    result = sim.result()
+    assert result.reached == {"a": True} and result.metrics["replans"] >= 1
+    matrix = result.metrics["energy_matrix"][0]
+    assert len(matrix) == route_start + len(route.seg_idx)
+    # What it flew after the re-plan sits past the first route's columns, along its goals.
+    assert sum(matrix[first_route:]) == pytest.approx(spent_after_replan) and spent_after_replan > 0
+    assert np.count_nonzero(matrix[route_start:]) > 1
+    # Every step's energy is in the matrix, and the matrix is the mission's energy.
+    assert sum(matrix) == pytest.approx(spent_total)
+    assert result.metrics["energy"] == pytest.approx(spent_total)

@@ -38,8 +38,9 @@ class MissionMetrics:
     Attributes
     ----------
     energy : list of list of float
-        Energy per AUV and segment (the objective's energy model, α·v² + β·a² + γ·|v|,
-        integrated over each step); a re-plan appends the segments of its route.
+        Energy per AUV and segment of the routes it flew, in the order it flew them (the
+        objective's energy model, α·v² + β·a² + γ·|v|, integrated over each step): a
+        re-plan appends the segments of its route, which count from there on.
     recoveries, speed_corrections, predicted_replans, weight_adaptations : ndarray of int
         Per AUV: DWA recoveries, collision-probability speed corrections, re-plans made
         with the obstacles' forecast, channel-weight adaptations.
@@ -51,6 +52,8 @@ class MissionMetrics:
         self.names = tuple(names)
         M = len(self.names)
         self.energy: list[list[float]] = [[0.0] * int(k) for k in segments]
+        # The column of the first segment of each AUV's route in force.
+        self._route_start = [0] * M
         self.recoveries = np.zeros(M, dtype=np.int64)
         self.speed_corrections = np.zeros(M, dtype=np.int64)
         self.predicted_replans = np.zeros(M, dtype=np.int64)
@@ -62,14 +65,16 @@ class MissionMetrics:
         self.events.append({"t": t, "auv": self.names[auv], "event": event, "detail": detail})
 
     def add_energy(self, auv: int, segment: int, energy: float) -> None:
-        """Count ``energy`` spent by AUV ``auv`` while pursuing local goal ``segment``
-        (the last column when ``segment`` is past the row's end)."""
-        row = self.energy[auv]
-        row[segment if segment < len(row) else -1] += energy
+        """Count ``energy`` spent by AUV ``auv`` while pursuing local goal ``segment`` of
+        its route in force (its first route, or that of its last :meth:`add_route`)."""
+        self.energy[auv][self._route_start[auv] + segment] += energy
 
     def add_route(self, auv: int, segments: int) -> None:
-        """A re-plan gave AUV ``auv`` a route of ``segments`` local goals."""
-        self.energy[auv].extend([0.0] * int(segments))
+        """A re-plan gave AUV ``auv`` a route of ``segments`` local goals: their columns
+        follow those of its earlier routes, and its energy counts on them from now on."""
+        row = self.energy[auv]
+        self._route_start[auv] = len(row)
+        row.extend([0.0] * int(segments))
 
     def summary(
         self,

@@ -107,7 +107,8 @@ class MissionResult:
     metrics : dict
         ``min_clearance``, ``min_altitude``, ``min_separation``, ``max_deviation``,
         ``mean_deviation``, ``energy`` (total), ``energy_per_auv``, ``energy_matrix``
-        (M × segments, ragged rows as lists), ``replans``, ``recoveries``, ``steps``,
+        (M × segments of the routes flown, a re-plan's after the earlier route's; ragged
+        rows as lists), ``replans``, ``recoveries``, ``steps``,
         ``sim_time``, ``wall_time``.
     events : list of dict
         Logged events in time order: ``{"t", "auv", "event", "detail"}`` with event one of
