@@ -296,6 +296,35 @@ def test_fused_matches_reference_on_random_swarms():
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
 
 
+def test_communication_either_side_of_d_com_matches_the_reference():
+    # Five AUVs abreast, 9 m apart, wandering across and along: pairs pass in and out of
+    # d_com = 20 m and of their straight-line separation, so the kernel settles some pairs
+    # by the squared test and measures the others. It must charge what the reference
+    # does, pair by pair; the margins are non-zero so that every hard term is in play.
+    env = make_env()
+    ys = 10.0 + 9.0 * np.arange(5)
+    starts = np.stack([np.full(5, 10.0), ys, np.full(5, 30.0)], axis=1)
+    goals = np.stack([np.full(5, 190.0), ys[::-1] + 10.0, np.full(5, 30.0)], axis=1)
+    s = dataclasses.replace(
+        settings(n_auvs=5, d_safe=4.0, d_com=20.0, time_samples=120),
+        starts=starts,
+        goals=goals,
+        separation_margin=1.5,
+        clearance_margin=0.5,
+        altitude_margin=0.25,
+    )
+    u = np.linspace(0.0, 1.0, 150)[:, None]
+    wiggle = np.random.default_rng(7).uniform(-8.0, 8.0, (5, 1))
+    paths = (1 - u) * starts[:, None] + u * goals[:, None]
+    paths[..., 1] += wiggle * np.sin(3.0 * np.pi * u[:, 0])
+    fused, ref = both(env, paths[None], s)
+    assert 0.0 < ref.communication[0] and ref.separation_violations[0] > 0
+    for name in ("communication", "separation", "min_separation", "separation_violations"):
+        np.testing.assert_allclose(
+            getattr(fused, name), getattr(ref, name), rtol=1e-12, atol=1e-12, err_msg=name
+        )
+
+
 def test_knots_decode_in_order_of_progress():
     env = make_env()
     s = FleetSettings(

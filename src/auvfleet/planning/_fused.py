@@ -325,6 +325,11 @@ def fleet_pair_terms(
     + ``margin`` (counted per pair), and their summed shortfall d_safe + margin − d [m].
     """
     n_p, n_m, n_s, _ = paths.shape
+    # Within d_com a pair adds nothing to the communication term, whatever its
+    # straight-line separation (which can only raise the distance allowed): exactly so on
+    # squares too, fl(allowed²) ≥ fl(d_com²). Most pairs are settled without the square
+    # root of that separation, and the sum gets the same terms in the same order.
+    d_com2 = d_com * d_com
     for p in numba.prange(n_p):
         t_end = 0.0
         for m in range(n_m):
@@ -378,7 +383,7 @@ def fleet_pair_terms(
                     far = max(min_sep, d_safe + margin) + reach
                     if k > 0 and dd >= far * far:
                         # Too far apart to have come close or to lower the least separation.
-                        if comm[a, b]:
+                        if dd > d_com2 and comm[a, b]:
                             com += _beyond_reach(dd, ref, a, b, d_com)
                         continue
                     d_grid = math.sqrt(dd)
@@ -407,7 +412,7 @@ def fleet_pair_terms(
                     if d < d_safe + margin:
                         close += 1.0
                         shortfall += d_safe + margin - d
-                    if comm[a, b]:
+                    if dd > d_com2 and comm[a, b]:
                         com += _beyond_reach(dd, ref, a, b, d_com)
             for m in range(n_m):
                 for c in range(3):
