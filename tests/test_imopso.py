@@ -430,6 +430,42 @@ def test_local_search_slots_are_the_worst_particles_and_shrink():
     assert offsets[-1] <= span * np.exp(-4.0) + 1e-9
 
 
+def test_every_other_local_search_slot_smooths_gbest_where_the_problem_can():
+    class Smoothable(bf.Sphere):
+        """Smoothing candidates are recognisable: gbest with its first coordinate at −7."""
+
+        def __init__(self):
+            super().__init__(n_var=6, bound=10.0)
+            self.calls = []
+
+        def smoothed_candidates(self, x, count, rng):
+            self.calls.append((x.copy(), count))
+            out = np.tile(x, (count, 1))
+            out[:, 0] = -7.0
+            return out
+
+    seen = []
+
+    class Watched(IMOPSO):
+        def _after_move(self, problem, rng, iteration, X, V):
+            current = self._rescore(*self._X_parts, self._progress(iteration))
+            gbest = self._P_best[self._g].copy()
+            trial, V = super()._after_move(problem, rng, iteration, X, V)
+            worst = np.argsort(current, kind="stable")[-4:]
+            smoothed, gaussian = worst[1::2], worst[::2]
+            assert np.all(trial[smoothed, 0] == -7.0)
+            np.testing.assert_array_equal(trial[smoothed, 1:], np.tile(gbest[1:], (2, 1)))
+            assert np.all(trial[gaussian, 0] != -7.0)
+            assert np.array_equal(problem.calls[-1][0], gbest) and problem.calls[-1][1] == 2
+            seen.append(iteration)
+            return trial, V
+
+    problem = Smoothable()
+    params = {**ALL_OFF, "local_search": True, "local_search_count": 4}
+    Watched(particles=10, iterations=5, **params).minimize(problem, np.random.default_rng(0))
+    assert seen == [1, 2, 3, 4, 5] and len(problem.calls) == 5
+
+
 # ------------------------------------------------------------------------ convergence test
 
 

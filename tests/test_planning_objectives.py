@@ -328,3 +328,37 @@ def test_a_pass_between_grid_times_is_seen():
     for terms in both(env, np.stack([a, b])[None], s):
         assert terms.min_separation[0] < 0.5
         assert terms.separation_violations[0] >= 1
+
+
+def test_smoothing_candidates_move_a_few_knots_of_one_auv_towards_their_neighbours():
+    env = make_env()
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=2).__dict__,
+            "starts": np.array([[5, 5, 30], [5, 90, 30.0]]),
+            "goals": np.array([[195, 95, 30], [195, 10, 30.0]]),
+        }
+    )
+    problem = FleetPathProblem(env, s, n_knots=6, n_samples=30)
+    x = np.random.default_rng(4).uniform(10, 50, problem.n_var)
+    before = problem.knots(x[None])[0]
+    candidates = problem.smoothed_candidates(x, 40, np.random.default_rng(1))
+    again = problem.smoothed_candidates(x, 40, np.random.default_rng(1))
+    np.testing.assert_array_equal(candidates, again)  # seeded
+    lengths = np.linalg.norm(np.diff(problem.paths(x[None])[0], axis=1), axis=-1).sum(-1)
+    for cand in candidates:
+        after = problem.knots(cand[None])[0]
+        moved = np.any(after != before, axis=-1)  # (M, D)
+        auvs = np.flatnonzero(moved.any(axis=1))
+        assert auvs.size == 1  # one AUV; the other one's path is the same
+        m = auvs[0]
+        knots = np.flatnonzero(moved[m])
+        assert knots.max() - knots.min() < 3  # a window of three consecutive knots
+        line = np.vstack([s.starts[m], before[m], s.goals[m]])
+        middle = 0.5 * (line[knots] + line[knots + 2])
+        share = (after[m, knots] - before[m, knots]) / (middle - before[m, knots])
+        np.testing.assert_allclose(share, share.flat[0])  # the same share of the way
+        assert 0.0 <= share.flat[0] < 1.0
+    # Towards the midpoints, i.e. straighter: most candidates shorten the moved path.
+    new = np.linalg.norm(np.diff(problem.paths(candidates), axis=2), axis=-1).sum(-1)
+    assert np.mean(new.sum(-1) < lengths.sum()) > 0.75

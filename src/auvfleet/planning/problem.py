@@ -34,6 +34,8 @@ from auvfleet.scenario.model import AUV, Scenario
 
 #: Share of the initial swarm seeded along terrain routes when an AUV's line is blocked.
 ROUTED_SHARE = 0.25
+#: Consecutive knots of one AUV that a smoothing trial moves (:meth:`smoothed_candidates`).
+SMOOTHING_WINDOW = 3
 
 
 @dataclass(frozen=True)
@@ -186,6 +188,34 @@ class FleetPathProblem:
             jitter = rng.uniform(-1.0, 1.0, (count, D, 3)) * np.array([0.25 * cell] * 2 + [2.0])
             knots[take, m] = base[None] + jitter[take]
         return np.clip(knots.reshape(count, -1), self.lower, self.upper)
+
+    def smoothed_candidates(self, x: np.ndarray, count: int, rng: np.random.Generator):
+        """(count, n_var) copies of the plan ``x`` (n_var,), each with a few knots of one
+        AUV moved towards the midpoints of their neighbours along its path.
+
+        IMOPSO's local search around gbest tries them (its Notes): a Gaussian step of all
+        M·D·3 coordinates seldom shortens a path, this straightens it where it wiggles.
+        Per candidate, drawn in this order: the AUV (uniform), the first of
+        ``SMOOTHING_WINDOW`` consecutive knots (uniform; start and goal are their end
+        neighbours) and the share of the way they move (uniform in [0, 1)). The knots are
+        written in the order the path visits them, which decodes to the same path.
+        """
+        knots = self.knots(np.asarray(x, dtype=np.float64)[None])[0]  # (M, D, 3)
+        s = self.settings
+        D = self.model.n_knots
+        width = min(SMOOTHING_WINDOW, D)
+        out = np.empty((count, self.n_var))
+        for c in range(count):
+            m = int(rng.integers(self.n_auvs))
+            first = int(rng.integers(D - width + 1))
+            share = float(rng.random())
+            line = np.vstack([s.starts[m], knots[m], s.goals[m]])
+            moved = knots.copy()
+            window = slice(first, first + width)
+            middle = 0.5 * (line[first : first + width] + line[first + 2 : first + width + 2])
+            moved[m, window] += share * (middle - knots[m, window])
+            out[c] = moved.ravel()
+        return np.clip(out, self.lower, self.upper)
 
     # --- decoding ----------------------------------------------------------------------
     def knots(self, X: np.ndarray) -> np.ndarray:

@@ -180,7 +180,14 @@ class IMOPSO(PSO):
       coordinates (≈ a(t)), not the range of every coordinate: per-coordinate offsets
       U(−a, a) make the step √(n/3) times longer, which in high dimension turns the
       local search into a random restart (30-D sphere, 50 × 200, median of 3 seeds: 4.6
-      with them, 0.27 with the normalised step);
+      with them, 0.27 with the normalised step). **Decision:** where the problem offers
+      ``smoothed_candidates(x, count, rng)`` (the planning problem: a few knots of one
+      AUV moved towards the midpoints of their neighbours along its path), every other
+      slot — the 2nd, 4th, … worst particle — tries such a smoothing of gbest instead of
+      a Gaussian step. A Gaussian step of all M·D·3 coordinates almost never shortens a
+      path, so the best plans kept the wiggles of their initial swarm: on the default
+      scene with the vehicle's envelope enforced, 10 seeds, median path length 718.6 →
+      699.1 m and J 820.6 → 790.2 (docs/decisions.md, "Smoothing gbest's knots");
     - *differential mutation*: stagnant particles (or all, once the spread has collapsed
       below ``diversity_threshold`` of the initial one), at most ``de_fraction``·P drawn at
       random among them, try gbest + F(t)·(x_r1 − x_r2) with r1 ≠ r2 ≠ i drawn per
@@ -203,8 +210,9 @@ class IMOPSO(PSO):
     Personal and global bests are updated from every evaluated trial, as in PSO. Particles
     without a trial move as in PSO, without acceptance test: greedy selection of every
     particle would turn the swarm into a (1+1) search. Random draws per iteration, in order:
-    r1, r2 (PSO), local-search offsets, differential candidates and partners, Lévy selection
-    and steps — each only when its component is on.
+    r1, r2 (PSO), local-search offsets, then the smoothing trials' draws, differential
+    candidates and partners, Lévy selection and steps — each only when its component is
+    on.
 
     **Convergence test** (:meth:`_converged`, §5.6): after iteration t ≥ K, it fires when
     |f_t − f_(t−K)| < ε·|f_(t−K)| on the best-so-far fitness (or f_t = f_(t−K)), or when
@@ -431,10 +439,16 @@ class IMOPSO(PSO):
         if self.local_search and self.local_search_count > 0:
             current = self._rescore(*self._X_parts, t)
             slots = np.argsort(current, kind="stable")[P - min(self.local_search_count, P) :]
+            smoothing = getattr(problem, "smoothed_candidates", None)
+            # Every other slot smooths gbest's knots where the problem can (see Notes).
+            smoothed = slots[1::2] if smoothing is not None else slots[:0]
+            gaussian = slots[::2] if smoothing is not None else slots
             amplitude = self.beta0 * np.exp(-self.alpha * t)
             # Steps of box-normalised length ≈ amplitude, whatever the dimension.
-            offsets = rng.normal(0.0, 1.0, (slots.size, n)) / np.sqrt(n)
-            trial[slots] = gbest + amplitude * span * offsets
+            offsets = rng.normal(0.0, 1.0, (gaussian.size, n)) / np.sqrt(n)
+            trial[gaussian] = gbest + amplitude * span * offsets
+            if smoothed.size:
+                trial[smoothed] = smoothing(gbest, smoothed.size, rng)
             kind[slots] = _LOCAL
         if self.differential and P >= 3:
             collapsed = self._spread(self._X) < self.diversity_threshold * self._spread0
