@@ -1,10 +1,10 @@
 """What keeping to the vehicle's turning radius and climb costs the global plan.
 
 Run:  python benchmarks/envelope_cost.py [--scenario default] [--seeds 10]
-          [--algorithm imopso]
+          [--algorithm imopso] [--enforce both|true|false]
 
-For seeds 0 … N−1, plans the scenario twice at its budget — with
-``planner.enforce_flyability`` off (the paper's planning) and on (the default) — and
+For seeds 0 … N−1, plans the scenario at its budget — with ``planner.enforce_flyability``
+off (the paper's planning) and on (the default), or only one of them (``--enforce``) — and
 prints a Markdown table of the median path length and J, how many plans the validator
 finds feasible, and how many are flyable at cruise speed (``plan.json``'s ``flyable``).
 """
@@ -25,16 +25,20 @@ def main() -> None:
     parser.add_argument("--scenario", default="default")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--algorithm", default="imopso")
+    parser.add_argument(
+        "--enforce", choices=("both", "true", "false"), default="both", help="rows to plan"
+    )
     args = parser.parse_args()
+    settings = {"both": (False, True), "true": (True,), "false": (False,)}[args.enforce]
     loaded = load_scenario(args.scenario)
     env = build_loaded(loaded)
     print(
         f"`python benchmarks/envelope_cost.py --scenario {args.scenario} --seeds {args.seeds} "
-        f"--algorithm {args.algorithm}` — {time.strftime('%Y-%m-%d')}\n"
+        f"--algorithm {args.algorithm} --enforce {args.enforce}` — {time.strftime('%Y-%m-%d')}\n"
     )
     print("| enforce_flyability | median path length | median J | feasible | flyable |")
     print("|---|---:|---:|---:|---:|")
-    for enforce in (False, True):
+    for enforce in settings:
         planner = loaded.scenario.planner.model_copy(update={"enforce_flyability": enforce})
         scenario = loaded.scenario.model_copy(update={"planner": planner})
         lengths, fitness, feasible, flyable = [], [], 0, 0
