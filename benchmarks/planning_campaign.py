@@ -5,7 +5,8 @@ path length against OMPL's BIT* and RRT* planning it alone.
 
 Run:  python benchmarks/planning_campaign.py --scenes N [--seeds S] [--salish-seeds 10]
           [--workers 2] [--cache benchmarks/.campaign_cache] [--fresh-planners]
-          [--ompl-time 5] [--algorithms imopso,pso,ga,gwo,woa,boa] [--out FILE]
+          [--ompl-time 5] [--algorithms imopso,pso,ga,gwo,woa,boa] [--budgets paper,4x]
+          [--out FILE]
 Needs the bench extra (`pip install -e ".[bench]"`: the `ompl` wheel, 2.0 or later).
 
 Prints a Markdown report (and writes it to ``--out``): per planner and budget the share
@@ -26,7 +27,8 @@ Decisions:
   seeds 0 … S−1 per scene (``--seeds``, default 1) and 0 … K−1 on salish-sea
   (``--salish-seeds``, default 10, the target's). "Paper" is the scenario's own
   ``[planner]`` particles × iterations, which ``plan_fleet`` uses by default; IMOPSO also
-  runs at "4× iterations": the same particles, four times the iterations. Only the
+  runs at "4× iterations": the same particles, four times the iterations (``--budgets
+  paper`` leaves them out, to iterate on the paper's budget quickly). Only the
   validator's verdict (``PlanResult.feasible``) makes a plan feasible.
 - **Length ratio.** Per AUV of a feasible plan: the validator's length of its spline
   (dense 0.5 m samples) over OMPL's best polyline for that AUV alone; AUVs of infeasible
@@ -329,7 +331,7 @@ def plan_work(args, scenes: list[Scene], cache: Path, fingerprint: str):
             job = {"type": "ompl", "scene": sd, "auv": auv, "settings": settings}
             ompl.append((path, None if ok else job | {"path": str(path)}))
         for algorithm in args.algorithms:
-            for budget in ("paper", "4x") if algorithm == "imopso" else ("paper",):
+            for budget in args.budgets if algorithm == "imopso" else ("paper",):
                 for seed in scene.planner_seeds:
                     path = planner_path(cache, scene, algorithm, budget, seed)
                     rec = _read(path)
@@ -716,6 +718,9 @@ def main() -> None:
     parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE)
     parser.add_argument("--fresh-planners", action="store_true")
     parser.add_argument("--algorithms", default=None, help="comma-separated; default: all")
+    parser.add_argument(
+        "--budgets", default="paper,4x", help="IMOPSO's budgets, comma-separated: paper, 4x"
+    )
     parser.add_argument("--ompl-time", type=float, default=5.0, help="seconds per OMPL planner")
     parser.add_argument("--ompl-checks", type=int, default=None, help="motion checks instead")
     parser.add_argument("--ompl-clearance", type=float, default=0.0, help="[m] to solids")
@@ -733,6 +738,9 @@ def main() -> None:
         unknown = set(args.algorithms) - set(registered)
         if unknown:
             parser.error(f"unknown algorithms {sorted(unknown)} (registered: {registered})")
+    args.budgets = tuple(b.strip() for b in args.budgets.split(",") if b.strip())
+    if not args.budgets or set(args.budgets) - set(BUDGETS):
+        parser.error(f"--budgets: some of {', '.join(BUDGETS)}")
     if args.scenes < 0 or args.seeds < 1 or args.salish_seeds < 1:
         parser.error("--scenes must be ≥ 0, --seeds and --salish-seeds ≥ 1")
 
