@@ -448,7 +448,7 @@ def test_every_other_local_search_slot_smooths_gbest_where_the_problem_can():
 
     class Watched(IMOPSO):
         def _after_move(self, problem, rng, iteration, X, V):
-            current = self._rescore(*self._X_parts, self._progress(iteration))
+            current = self._F  # a problem without parts: its fitness as evaluated
             gbest = self._P_best[self._g].copy()
             trial, V = super()._after_move(problem, rng, iteration, X, V)
             worst = np.argsort(current, kind="stable")[-4:]
