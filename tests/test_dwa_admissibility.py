@@ -1,0 +1,319 @@
+"""The local planner's admissibility where test_dwa_margins.py does not reach (issue 15
+point 5): the cooperative window of §5.4 for a vehicle yielding to a neighbour in the
+trigger band, an obstacle that is already too near, a seen obstacle whose prediction has
+no σ, and the domain box's walls (a domain not starting at 0, a vehicle already outside).
+
+As in test_dwa_margins.py, an independent numpy oracle judges ``dwa_step``'s own
+candidates; each test asserts that a candidate breaking the margin is inadmissible (the
+admissible count ``dwa_step`` reports is the oracle's) and that the rollout it chooses
+keeps the margin.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from auvfleet.mission import dwa
+from auvfleet.mission.vehicle import VehicleLimits, VehicleState
+from test_dwa_margins import (
+    DT,
+    GOAL,
+    SAFETY,
+    SCENE,
+    SOLIDS,
+    START,
+    _candidates,
+    _env,
+    _hazards,
+    _obstacle_gap,
+    _reaction,
+    _solid_clearance,
+    _state,
+)
+
+
+@pytest.fixture(scope="module")
+def open_scene():
+    return _env(SCENE)
+
+
+def _decide(env, state, limits, hazards, neighbours, cfg, goal=GOAL):
+    return dwa.dwa_step(
+        env, 0.0, state, limits, goal, hazards, neighbours, cfg, SAFETY, dt=DT, progress=0.2
+    )
+
+
+# --- the cooperative window (§5.4) ----------------------------------------------------------
+
+
+def _window_oracle(state, first, neighbour, limits, theta_safe):
+    """Per candidate, whether its first control keeps §5.4's window against a neighbour
+    with priority: not converging on it, or converging no faster than a_max·t_resp/Δt at
+    an angle of at least θ_safe to its velocity. The velocity is the control's, at the
+    heading half-way through the step."""
+    heading = state.heading + 0.5 * first[:, 1] * DT
+    v = np.stack(
+        [first[:, 0] * np.cos(heading), first[:, 0] * np.sin(heading), first[:, 2]], axis=1
+    )
+    line_of_sight = neighbour.position - state.position
+    line_of_sight = line_of_sight / np.linalg.norm(line_of_sight)
+    closing = (v - neighbour.velocity) @ line_of_sight
+    speeds = np.linalg.norm(v, axis=1) * np.linalg.norm(neighbour.velocity)
+    angle = np.arccos(np.clip((v @ neighbour.velocity) / speeds, -1.0, 1.0))
+    max_closing = limits.max_accel * SAFETY.t_resp / DT
+    ok = (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
+    return ok, closing, angle, max_closing
+
+
+def _polar(distance, bearing_deg):
+    b = math.radians(bearing_deg)
+    return np.array([distance * math.cos(b), distance * math.sin(b), 0.0])
+
+
+# Three neighbours with priority, 8 m away (inside the band d_safe < d < 2·d_safe):
+# - alongside: abreast to the north on a parallel course, slower; a candidate straight on
+#   neither closes in nor diverges (closing speed exactly 0) at an angle of 0°;
+# - crossing: ahead to the north-east, on a course 17° off this one; an agile vehicle
+#   (±2 rad/s) has candidates converging slowly at a wide angle, slowly at a narrow one,
+#   and fast at a narrow one;
+# - closing in: almost abeam, coming straight at this vehicle: every angle is wide, and the
+#   candidates converge slower and faster than a_max·t_resp/Δt.
+AGILE = {"max_yaw_rate": 2.0, "max_yaw_accel": 4.0}
+WINDOW_SCENES = {
+    "alongside": (_polar(8.0, 90.0), _polar(0.45, 0.0), {}),
+    "crossing": (_polar(8.0, 60.0), _polar(0.41, 17.2), AGILE),
+    "closing in": (_polar(8.0, 80.0), _polar(0.3, -100.0), AGILE),
+}
+
+
+@pytest.mark.parametrize("scene", WINDOW_SCENES)
+def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene, scene):
+    scenario, env = open_scene
+    offset, velocity, agility = WINDOW_SCENES[scene]
+    limits = dataclasses.replace(VehicleLimits.from_auv(scenario.auvs[0]), **agility)
+    cfg = dwa.DWAConfig()
+    state = _state()
+    intent = START + offset + velocity * DT * np.arange(1, cfg.horizon + 1)[:, None]
+    nb = dwa.Neighbour("b", START + offset, velocity, intent, holds=True)
+    hazards = dwa.Hazards.none(cfg.horizon)
+    r, admissible = _candidates(env, state, limits, hazards, [nb], cfg)
+    keeps, closing, angle, max_closing = _window_oracle(state, r.first, nb, limits, cfg.theta_safe)
+    window, band = dwa._cooperative_ok(state, r, [nb], limits, cfg, SAFETY, DT, cfg.theta_safe)
+    assert band == [nb]
+    np.testing.assert_array_equal(window, keeps)
+    # The scene tests each part of the window, among candidates the distances admit.
+    slow, wide = closing <= max_closing, angle >= cfg.theta_safe
+    if scene == "alongside":
+        assert np.any(admissible & (closing == 0.0) & ~wide)  # not converging: allowed
+        assert np.any(admissible & (closing > 0.0) & slow & ~wide)  # rejected: the angle
+    if scene == "crossing":
+        assert np.any(admissible & (closing > 0.0) & slow & wide)  # allowed
+        assert np.any(admissible & (closing > 0.0) & slow & ~wide)  # rejected: the angle
+        assert np.any(admissible & ~slow & ~wide)
+        assert np.any(admissible & (closing < 0.0) & wide)
+    if scene == "closing in":
+        assert np.all(wide)
+        assert np.any(admissible & (closing > 0.0) & slow)  # allowed
+        assert np.any(admissible & ~slow)  # rejected: converging too fast
+    assert np.any(admissible & keeps) and np.any(admissible & ~keeps)
+
+    decision = _decide(env, state, limits, hazards, [nb], cfg)
+    assert decision.cooperative and not decision.cooperation_relaxed and not decision.recovery
+    assert decision.admissible == int(np.sum(admissible & keeps))
+    chosen, *_ = _window_oracle(state, decision.control[None], nb, limits, cfg.theta_safe)
+    assert chosen[0]
+    kept = np.linalg.norm(decision.rollout - intent, axis=-1).min()
+    assert kept >= SAFETY.d_safe + cfg.auv_margin
+
+
+@pytest.mark.parametrize(
+    ("distance", "holds", "parked", "in_band"),
+    [
+        (9.9, True, False, True),
+        (5.5, True, False, True),
+        (10.0, True, False, False),  # the band is open: 2·d_safe itself is outside
+        (10.5, True, False, False),
+        (8.0, False, False, False),  # this vehicle has priority: the other one yields
+        (8.0, True, True, False),  # an arrived neighbour is a static obstacle
+    ],
+)
+def test_the_trigger_band_is_a_moving_neighbour_with_priority_within_two_d_safe(
+    open_scene, distance, holds, parked, in_band
+):
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = _state()
+    other = START + _polar(distance, 90.0)
+    intent = np.broadcast_to(other, (cfg.horizon, 3)).copy()
+    nb = dwa.Neighbour("b", other, _polar(0.45, 0.0), intent, holds=holds, parked=parked)
+    hazards = dwa.Hazards.none(cfg.horizon)
+    r, admissible = _candidates(env, state, limits, hazards, [nb], cfg)
+    window, band = dwa._cooperative_ok(state, r, [nb], limits, cfg, SAFETY, DT, cfg.theta_safe)
+    assert band == ([nb] if in_band else [])
+    assert (window is not None) == in_band
+    decision = _decide(env, state, limits, hazards, [nb], cfg)
+    assert decision.cooperative == in_band
+    expected = admissible
+    if in_band:
+        expected = admissible & _window_oracle(state, r.first, nb, limits, cfg.theta_safe)[0]
+        assert expected.sum() < admissible.sum()  # the window rejects some here
+    assert decision.admissible == int(expected.sum())
+
+
+# --- an obstacle already too near ------------------------------------------------------------
+
+
+def test_an_obstacle_already_too_near_may_not_be_closed_on(open_scene):
+    # 3 m from the surface of an obstacle to the north, less than the distance the vehicle
+    # needs at its speed (v·t_resp + δ_min = 3.75 m): a candidate may not come nearer than
+    # it is short of that distance now, however far inside the margin it already is.
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = _state()
+    radius = 2.0
+    centre = START + np.array([0.0, 5.0, 0.0])
+    centres = np.broadcast_to(centre, (cfg.horizon, 3))
+    hazards = _hazards(centres, radius, 0.0, now=centre)
+    r, admissible = _candidates(env, state, limits, hazards, [], cfg)
+    gap = _obstacle_gap(r.positions, centres, radius, 0.0)
+    d_dyn = _reaction(r) + SAFETY.delta_min
+    gap_now = 5.0 - radius
+    d_now = state.speed * SAFETY.t_resp + SAFETY.delta_min
+    assert gap_now < d_now
+    shortfall = gap_now - d_now  # -0.75 m
+    keeps = gap - d_dyn >= shortfall
+    np.testing.assert_array_equal(admissible, keeps)
+    assert np.any(keeps & (gap < d_dyn))  # inside the margin, not closing in: admitted
+    assert np.any(~keeps)
+    decision = _decide(env, state, limits, hazards, [], cfg)
+    assert not decision.recovery
+    assert decision.admissible == int(keeps.sum())
+    kept = _obstacle_gap(decision.rollout[None], centres, radius, 0.0)[0]
+    assert kept >= decision.d_safe_dynamic + shortfall
+
+
+# --- a seen obstacle without a σ, and an unseen one --------------------------------------------
+
+
+def test_a_seen_obstacle_with_no_sigma_is_kept_at_its_radius_and_the_dynamic_distance(
+    open_scene,
+):
+    # The predictor has no spread for this obstacle (NaN σ): the margin is the radius and
+    # the dynamic safety distance, neither dropped (NaN compares false) nor inflated.
+    # A second obstacle in the way is not observed (NaN now): it binds nothing.
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = _state()
+    radius = 3.0
+    seen = START + np.array([11.0, 0.0, 0.0])
+    unseen = START + np.array([5.0, 1.0, 0.0])
+    centres = np.stack([np.broadcast_to(seen, (cfg.horizon, 3))] * 2, axis=1).copy()
+    centres[:, 1] = unseen
+    hazards = dwa.Hazards(
+        positions=centres,
+        std=np.full((cfg.horizon, 2), np.nan),
+        radii=np.array([radius, radius]),
+        now=np.array([seen, [np.nan] * 3]),
+    )
+    r, admissible = _candidates(env, state, limits, hazards, [], cfg)
+    gap = _obstacle_gap(r.positions, centres[:, 0], radius, 0.0)
+    need = _reaction(r) + SAFETY.delta_min
+    keeps = gap >= need
+    np.testing.assert_array_equal(admissible, keeps)
+    assert np.any(~keeps) and keeps.any()
+    assert np.any(keeps & (gap < need + 0.5))  # one more metre of margin would reject these
+    assert np.any(keeps & (_obstacle_gap(r.positions, centres[:, 1], radius, 0.0) < 0.0))
+    decision = _decide(env, state, limits, hazards, [], cfg)
+    assert not decision.recovery
+    assert decision.admissible == int(keeps.sum())
+    kept = _obstacle_gap(decision.rollout[None], centres[:, 0], radius, 0.0)[0]
+    assert kept >= decision.d_safe_dynamic
+
+
+# --- the domain box ---------------------------------------------------------------------------
+
+# The open scene moved to a domain that does not start at 0: x in [-60, 60], y in [-40, 40].
+SHIFTED = (
+    SCENE.replace("x = [0.0, 120.0]", "x = [-60.0, 60.0]")
+    .replace("y = [0.0, 80.0]", "y = [-40.0, 40.0]")
+    .replace("start = [40.0, 40.0, 25.0]", "start = [-20.0, 0.0, 25.0]")
+    .replace("goal = [110.0, 40.0, 25.0]", "goal = [50.0, 0.0, 25.0]")
+)
+assert SHIFTED.count("-60.0") == 1 and SHIFTED.count("-40.0") == 1
+
+
+@pytest.fixture(scope="module")
+def shifted_scene():
+    return _env(SHIFTED)
+
+
+# (position, heading): 6.5 m inside the west and the north wall heading at it; 1 m outside
+# the north and the east wall heading along it, slightly inwards.
+BOX_CASES = {
+    "west wall": ((-53.5, 0.0), math.pi),
+    "north wall": ((0.0, 33.5), 0.5 * math.pi),
+    "outside north": ((0.0, 41.0), math.pi + 0.05),
+    "outside east": ((61.0, 0.0), 0.5 * math.pi + 0.05),
+}
+
+
+def _inside(points, bounds, top):
+    """Distance inside the box (the surface lowered to ``top``) of points (..., 3) [m]."""
+    lo, hi = bounds[:, 0], np.array([bounds[0, 1], bounds[1, 1], top])
+    return np.minimum(points - lo, hi - points).min(axis=-1)
+
+
+@pytest.mark.parametrize("case", BOX_CASES)
+def test_the_domain_box_binds_on_every_wall_and_a_vehicle_outside_may_not_go_farther(
+    shifted_scene, case
+):
+    scenario, env = shifted_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    (x, y), heading = BOX_CASES[case]
+    state = VehicleState(np.array([x, y, 25.0]), heading, speed=1.5)
+    hazards = dwa.Hazards.none(cfg.horizon)
+    r, admissible = _candidates(env, state, limits, hazards, [], cfg)
+    top = env.bounds[2, 1] - cfg.surface_margin
+    inside = _inside(r.positions, env.bounds, top).min(axis=1)
+    now = float(_inside(state.position, env.bounds, np.inf))  # the surface is not a wall here
+    assert (now < 0.0) == case.startswith("outside")
+    keeps = inside >= min(0.0, now)
+    np.testing.assert_array_equal(admissible, keeps)
+    assert np.any(~keeps) and keeps.any()
+    decision = _decide(env, state, limits, hazards, [], cfg, goal=np.array([0.0, 0.0, 25.0]))
+    assert not decision.recovery
+    assert decision.admissible == int(keeps.sum())
+    assert _inside(decision.rollout, env.bounds, top).min() >= min(0.0, now)
+
+
+# --- the obstacle cost's distance -------------------------------------------------------------
+
+
+def test_the_obstacle_cost_sees_the_nearest_of_solids_seabed_and_moving_obstacles():
+    # Low over the seabed (3 m) beside the solids, a moving obstacle ahead: the distance
+    # C_obs = 1 / (d_min + ε) is charged on is each candidate's least clearance to any of
+    # them, and each of the three is the nearest for some candidates.
+    scenario, env = _env(SCENE + SOLIDS)
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig(vertical_levels=5)
+    state = VehicleState(np.array([40.0, 40.0, 5.0]), 0.0, speed=1.5)
+    centre = np.array([52.0, 40.0, 5.0])
+    centres = np.broadcast_to(centre, (cfg.horizon, 3))
+    hazards = _hazards(centres, 1.0, 0.2, now=centre)
+    r, _ = _candidates(env, state, limits, hazards, [], cfg)
+    slack = dwa._slack(env, state, r, hazards, [], cfg, SAFETY, limits)
+    solids = _solid_clearance(scenario, r.positions).min(axis=1)
+    seabed = (r.positions[..., 2] - 2.0).min(axis=1)
+    moving = _obstacle_gap(r.positions, centres, 1.0, 0.2)
+    np.testing.assert_allclose(slack.d_min, np.minimum(np.minimum(solids, seabed), moving),
+                               atol=1e-9)  # fmt: skip
+    nearest = np.argmin(np.stack([solids, seabed, moving]), axis=0)
+    assert set(nearest.tolist()) == {0, 1, 2}
