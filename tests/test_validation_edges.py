@@ -1,0 +1,343 @@
+"""The validator at the edges of its checks (issue 15 point 5): a closest approach between
+grid times located where it happens, AUVs at rest or in formation, a mission of a single
+instant, the time grid's ends, and the exact numbers the report gives a user.
+
+The scene is the DWA margin tests' flat open water: seabed at z = 2 m, the domain
+[0, 120] × [0, 80] × [0, 50] m, no current and no solids.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import auvfleet.validation as validation
+from auvfleet.environment.build import build_environment
+from auvfleet.scenario.load import parse_scenario
+from auvfleet.validation.envelope import climb_ratio
+from auvfleet.validation.separation import time_grid
+from test_dwa_margins import SCENE
+from test_validation import open_water_env, straight
+
+
+@pytest.fixture(scope="module")
+def flat_env():
+    return build_environment(parse_scenario(SCENE).scenario)
+
+
+def _separations(report):
+    return [v for v in report.violations if v.kind == "separation"]
+
+
+# --- separation -------------------------------------------------------------------------------
+
+
+def test_a_pass_between_grid_times_is_located_at_the_closest_approach(flat_env):
+    # Head-on at 10 m/s each, 0.5 m apart laterally: at the grid times 0, 1, 2, 3 s they are
+    # 60, 20, 20, 60 m apart; they pass at t = 1.5 s, x = 55 m, inside the second step.
+    t = np.array([0.0, 3.0])
+    a = np.array([[40.0, 30.0, 25.0], [70.0, 30.0, 25.0]])
+    b = np.array([[70.0, 30.5, 25.0], [40.0, 30.5, 25.0]])
+    report = validation.validate_trajectories(
+        flat_env, [(t, a), (t, b)], ["a", "b"], 5.0, time_step=1.0
+    )
+    assert report.min_separation == pytest.approx(0.5, abs=1e-9)
+    (v,) = _separations(report)
+    assert (v.auv, v.other, v.count) == ("a", "b", 1)
+    assert v.t == pytest.approx(1.5, abs=1e-9)
+    np.testing.assert_allclose(v.position, (55.0, 30.0, 25.0), atol=1e-9)
+    assert v.detail == "0.50 m from b (d_safe 5 m)"
+
+
+def test_a_slow_pass_is_found_exactly(flat_env):
+    # Relative motion of 0.8 m over the one grid step (less than a metre): closest 0.5 m.
+    t = np.array([0.0, 2.0])
+    a = np.array([[40.0, 30.0, 25.0], [40.4, 30.0, 25.0]])
+    b = np.array([[40.4, 30.5, 25.0], [40.0, 30.5, 25.0]])
+    report = validation.validate_trajectories(
+        flat_env, [(t, a), (t, b)], ["a", "b"], 5.0, time_step=2.0
+    )
+    assert report.min_separation == pytest.approx(0.5, abs=1e-12)
+    (v,) = _separations(report)
+    assert v.t == pytest.approx(1.0, abs=1e-12)
+    np.testing.assert_allclose(v.position, (40.2, 30.0, 25.0), atol=1e-12)
+
+
+def test_auvs_in_formation_too_close_are_one_violation_over_the_whole_run(flat_env):
+    # The same velocity 3 m apart: no relative motion in any step, 3 m all along.
+    t = np.array([0.0, 10.0])
+    a = np.array([[20.0, 30.0, 25.0], [40.0, 30.0, 25.0]])
+    b = a + np.array([0.0, 3.0, 0.0])
+    report = validation.validate_trajectories(
+        flat_env, [(t, a), (t, b)], ["a", "b"], 5.0, time_step=1.0
+    )
+    assert report.min_separation == pytest.approx(3.0, abs=1e-12)
+    (v,) = _separations(report)
+    assert v.count == 10  # every one of the ten steps
+    assert not report.feasible
+    # Side by side at 6 m: clear.
+    wide = validation.validate_trajectories(
+        flat_env, [(t, a), (t, a + np.array([0.0, 6.0, 0.0]))], ["a", "b"], 5.0, time_step=1.0
+    )
+    assert wide.feasible and wide.min_separation == pytest.approx(6.0, abs=1e-12)
+
+
+def test_auvs_at_rest_too_close_at_a_single_instant(flat_env):
+    # One time stamp each: the common time grid is that one instant.
+    t = np.array([5.0])
+    a, b = np.array([[30.0, 30.0, 25.0]]), np.array([[30.0, 33.0, 25.0]])
+    report = validation.validate_trajectories(flat_env, [(t, a), (t, b)], ["a", "b"], 5.0)
+    assert report.min_separation == pytest.approx(3.0, abs=1e-12)
+    (v,) = _separations(report)
+    assert (v.t, v.position, v.count, v.other) == (5.0, (30.0, 30.0, 25.0), 1, "b")
+    clear = validation.validate_trajectories(flat_env, [(t, a), (t, b + 3.0)], ["a", "b"], 5.0)
+    assert clear.feasible
+
+
+def test_the_time_grid_spans_the_mission_in_equal_steps():
+    np.testing.assert_array_equal(time_grid(0.0, 10.0, 2.0), [0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
+    # A span that is not a whole number of steps: the last step goes past the end, once.
+    np.testing.assert_array_equal(time_grid(1.0, 2.1, 0.5), [1.0, 1.5, 2.0, 2.5])
+    np.testing.assert_array_equal(time_grid(3.0, 3.0, 1.0), [3.0])
+    np.testing.assert_array_equal(time_grid(3.0, 9.0, np.inf), [3.0])
+
+
+def test_auvs_exactly_d_safe_apart_are_not_too_close(flat_env):
+    # "Closer than d_safe" is a violation; exactly d_safe is the limit itself.
+    t = np.array([0.0, 10.0])
+    a = np.array([[20.0, 30.0, 25.0], [40.0, 30.0, 25.0]])
+    report = validation.validate_trajectories(
+        flat_env, [(t, a), (t, a + np.array([0.0, 5.0, 0.0]))], ["a", "b"], 5.0, time_step=1.0
+    )
+    assert report.min_separation == 5.0
+    assert report.feasible
+
+
+# --- the seabed and the altitude band -------------------------------------------------------
+
+
+def test_a_track_on_the_seabed_or_at_the_bands_floor_is_not_below_it(flat_env):
+    # The seabed is at z = 2 m exactly; the band's floor is 3 − 0.5 = 2.5 m above it.
+    band = validation.Envelope(altitude_min=3.0, altitude_tolerance=0.5)
+    t = np.array([0.0, 10.0, 20.0])
+    for z, below_band, below_seabed in ((4.5, False, False), (4.49, True, False),
+                                        (2.0, True, False), (1.99, True, True)):  # fmt: skip
+        track = np.array([[30.0, 30.0, 10.0], [40.0, 30.0, z], [50.0, 30.0, 10.0]])
+        report = validation.validate_trajectories(
+            flat_env, [(t, track)], ["a"], 5.0, envelopes=[band]
+        )
+        kinds = report.counts()
+        assert ("below_altitude_band" in kinds) == below_band, z
+        assert ("below_seabed" in kinds) == below_seabed, z
+        assert report.min_altitude == pytest.approx(z - 2.0, abs=1e-12)
+
+
+def test_two_dips_below_the_seabed_one_sample_apart_are_two_violations(flat_env):
+    # Below at x = 40 and x = 40.4 m, 10 cm above in between (samples 0.28 m apart).
+    t = np.arange(5.0)
+    track = np.array([[30.0, 30.0, 10.0], [40.0, 30.0, 1.9], [40.2, 30.0, 2.1],
+                      [40.4, 30.0, 1.9], [50.0, 30.0, 10.0]])  # fmt: skip
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0)
+    dips = [v for v in report.violations if v.kind == "below_seabed"]
+    assert [(v.t, v.count) for v in dips] == [(1.0, 1), (3.0, 1)]
+
+
+# --- what a violation tells the user ----------------------------------------------------------
+
+
+def test_a_track_out_through_the_surface_is_located_at_its_highest_and_says_how_far(flat_env):
+    t = np.array([0.0, 10.0, 20.0])
+    track = np.array([[30.0, 30.0, 40.0], [40.0, 30.0, 53.0], [50.0, 30.0, 40.0]])
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0)
+    (v,) = report.violations
+    assert v.kind == "outside_domain"
+    assert (v.t, v.position) == (10.0, (40.0, 30.0, 53.0))
+    assert v.detail == "outside the domain by 3.00 m (z > z_max = 50 m)"
+    # Out past two walls at once: the distance to the box's corner edge.
+    corner = np.array([[100.0, 60.0, 30.0], [123.0, 84.0, 30.0], [100.0, 60.0, 30.0]])
+    (v,) = validation.validate_trajectories(flat_env, [(t, corner)], ["a"], 5.0).violations
+    assert v.detail == "outside the domain by 5.00 m (x > x_max = 120 m, y > y_max = 80 m)"
+
+
+def test_a_current_stronger_than_the_auv_says_how_much_of_it_is_against_the_path():
+    env = open_water_env(-2.0)  # 2 m/s towards −x, the path along +x
+    report = validation.validate_fleet(env, [straight([20, 20, 30], [180, 20, 30])], [1.5],
+                                       ["a"], 5.0)  # fmt: skip
+    v = report.violations[0]
+    assert v.kind == "current_infeasible"
+    assert v.detail == (
+        "current 2.00 m/s (-2.00 m/s along the path) leaves no forward ground speed at "
+        "cruise speed 1.5 m/s"
+    )
+
+
+def test_a_current_that_leaves_exactly_no_ground_speed_is_infeasible():
+    # Head-on at the AUV's own speed: v_g = −1.5 + sqrt(1.5² − 1.5² + 1.5²) = 0.
+    env = open_water_env(-1.5)
+    path = straight([20, 20, 30], [180, 20, 30])
+    (v,) = validation.validate_fleet(env, [path], [1.5], ["a"], 5.0).violations
+    assert v.kind == "current_infeasible"
+    assert validation.validate_fleet(env, [path], [1.51], ["a"], 5.0).feasible
+
+
+# --- the vehicle's envelope -------------------------------------------------------------------
+
+
+def _s_climb():
+    """Control points of a path that climbs 15 m over x = 40 … 60, steepest half way."""
+    return np.array(
+        [[20.0, 50.0, 20.0], [40.0, 50.0, 20.0], [50.0, 50.0, 27.5], [60.0, 50.0, 35.0],
+         [80.0, 50.0, 35.0]]
+    )  # fmt: skip
+
+
+def test_a_path_exactly_at_the_envelopes_limits_is_flyable():
+    env = open_water_env(0.0)
+    cp = _s_climb()
+    cp[2, 1] = 56.0  # and a turn
+    measured = validation.validate_fleet(
+        env, [cp], [1.5], ["a"], 5.0, envelopes=[validation.Envelope()]
+    ).flyable["a"]
+    limits = validation.Envelope(
+        turn_radius=measured["min_turn_radius"], climb=measured["max_climb"]
+    )
+    report = validation.validate_fleet(
+        env, [cp], [1.5], ["a"], 5.0, envelopes=[limits], unflyable_violations=True
+    )
+    assert report.feasible and report.flyable["a"]["ok"]
+    tighter = validation.Envelope(
+        turn_radius=measured["min_turn_radius"] * 1.001, climb=measured["max_climb"] * 0.999
+    )
+    report = validation.validate_fleet(
+        env, [cp], [1.5], ["a"], 5.0, envelopes=[tighter], unflyable_violations=True
+    )
+    assert set(report.counts()) == {"turn_too_tight", "climb_too_steep"}
+
+
+def test_a_climb_too_steep_is_located_at_its_steepest():
+    env = open_water_env(0.0)
+    spline = validation.path_spline(_s_climb())
+    u, points = validation.dense_samples(spline, 0.5)
+    climb = climb_ratio(spline, u)
+    report = validation.validate_fleet(
+        env, [_s_climb()], [1.5], ["a"], 5.0,
+        envelopes=[validation.Envelope(climb=0.5)], unflyable_violations=True,
+    )  # fmt: skip
+    (v,) = report.violations
+    assert v.kind == "climb_too_steep" and v.count == int(np.sum(climb > 0.5))
+    np.testing.assert_array_equal(v.position, points[np.argmax(climb)])
+
+
+# --- moving obstacles ---------------------------------------------------------------------------
+
+
+def test_an_auv_holding_still_inside_a_sphere_holding_still_is_caught_all_along(flat_env):
+    # Neither moves for 10 s, 2 m apart, radius 3 m: no relative motion in any step.
+    t = np.array([0.0, 10.0])
+    track = np.array([[20.0, 30.0, 25.0], [20.0, 30.0, 25.0]])
+    beside = track + np.array([0.0, 2.0, 0.0])
+    spheres = validation.ObstacleTracks(t, beside[:, None], [3.0], ["pod"])
+    report = validation.validate_trajectories(
+        flat_env, [(t, track)], ["a"], 5.0, time_step=1.0, obstacles=spheres
+    )
+    (v,) = report.violations
+    assert (v.kind, v.other, v.t, v.position) == ("dynamic_obstacle", "pod", 0.0, (20, 30, 25))
+    assert v.count == 10  # every step of the 1 s grid
+    assert report.min_obstacle_distance == pytest.approx(-1.0, abs=1e-12)
+
+
+def _static(point, t=(0.0, 10.0)):
+    """A track holding still at ``point`` over the times ``t``."""
+    t = np.asarray(t, dtype=np.float64)
+    return t, np.tile(np.asarray(point, dtype=np.float64), (t.size, 1))
+
+
+def _spheres(t, centres, radii, names):
+    return validation.ObstacleTracks(np.asarray(t, float), np.asarray(centres, float), radii, names)
+
+
+def test_an_auv_on_a_spheres_surface_is_not_inside_it(flat_env):
+    t, track = _static([20.0, 30.0, 25.0])
+    spheres = _spheres(t, (track + np.array([0.0, 3.0, 0.0]))[:, None], [3.0], ["pod"])
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, obstacles=spheres)
+    assert report.feasible and report.min_obstacle_distance == 0.0
+
+
+def test_an_auv_leaving_a_sphere_is_nearest_where_it_starts(flat_env):
+    # Straight away from the centre, from 0.5 m outside the surface.
+    t = np.array([0.0, 10.0])
+    track = np.array([[20.0, 33.5, 25.0], [20.0, 43.5, 25.0]])
+    spheres = _spheres(t, np.tile([20.0, 30.0, 25.0], (2, 1, 1)), [3.0], ["pod"])
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, obstacles=spheres)
+    assert report.feasible
+    assert report.min_obstacle_distance == pytest.approx(0.5, abs=1e-12)
+
+
+def test_a_sphere_passing_an_auv_between_grid_times_says_where_both_were(flat_env):
+    # The sphere runs along y = 32 m at 2 m/s past the AUV holding still at (30, 30, 25):
+    # nearest at t = 5 s, inside the grid step [3, 6] s, 1 m inside its surface.
+    t, track = _static([30.0, 30.0, 25.0])
+    spheres = _spheres(t, [[[20.0, 32.0, 25.0]], [[40.0, 32.0, 25.0]]], [3.0], ["pod"])
+    report = validation.validate_trajectories(
+        flat_env, [(t, track)], ["a"], 5.0, time_step=3.0, obstacles=spheres
+    )
+    (v,) = report.violations
+    assert v.t == pytest.approx(5.0, abs=1e-12)
+    assert v.position == (30.0, 30.0, 25.0)
+    assert v.detail == (
+        "inside moving obstacle 'pod' by 1.00 m (radius 3 m, centre at (30.0, 32.0, 25.0))"
+    )
+    assert report.min_obstacle_distance == pytest.approx(-1.0, abs=1e-12)
+
+
+def test_every_auv_is_checked_even_after_one_outside_the_obstacles_time_span(flat_env):
+    spheres = _spheres([20.0, 30.0], np.tile([50.0, 50.0, 25.0], (2, 1, 1)), [3.0], ["pod"])
+    early = _static([50.0, 50.0, 25.0], (0.0, 10.0))  # would be inside, but before t = 20 s
+    late = _static([50.0, 51.0, 25.0], (15.0, 25.0))
+    report = validation.validate_trajectories(
+        flat_env, [early, late], ["early", "late"], 0.5, obstacles=spheres
+    )
+    assert [(v.auv, v.kind) for v in report.violations] == [("late", "dynamic_obstacle")]
+
+
+def test_no_moving_obstacles_check_nothing(flat_env):
+    none = _spheres([0.0, 10.0], np.zeros((2, 0, 3)), np.zeros(0), ())
+    report = validation.validate_trajectories(flat_env, [_static([20, 30, 25])], ["a"], 5.0,
+                                              obstacles=none)  # fmt: skip
+    assert report.feasible and report.min_obstacle_distance == np.inf
+
+
+def test_an_auv_seen_at_a_single_instant_inside_a_sphere(flat_env):
+    spheres = _spheres([0.0, 10.0], np.tile([20.0, 31.0, 25.0], (2, 1, 1)), [3.0], ["pod"])
+    report = validation.validate_trajectories(
+        flat_env, [_static([20.0, 30.0, 25.0], (5.0,))], ["a"], 5.0, obstacles=spheres
+    )
+    (v,) = report.violations
+    assert (v.kind, v.t, v.count) == ("dynamic_obstacle", 5.0, 1)
+    assert report.min_obstacle_distance == pytest.approx(-2.0, abs=1e-12)
+
+
+def test_a_jump_of_the_auvs_track_into_a_sphere_seen_at_that_instant_only(flat_env):
+    # A position fix moves the AUV 1 m at t = 5 s, the one time the sphere was seen: the jump
+    # is checked as swept, and ends 0.5 m inside.
+    t = np.array([0.0, 5.0, 5.0, 10.0])
+    track = np.array([[30.0, 20.0, 25.0], [30.0, 30.0, 25.0], [30.0, 31.0, 25.0],
+                      [30.0, 20.0, 25.0]])  # fmt: skip
+    spheres = _spheres([5.0], [[[30.0, 33.0, 25.0]]], [2.5], ["pod"])
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, obstacles=spheres)
+    (v,) = report.violations
+    assert (v.kind, v.t, v.position) == ("dynamic_obstacle", 5.0, (30.0, 31.0, 25.0))
+    assert report.min_obstacle_distance == pytest.approx(-0.5, abs=1e-12)
+
+
+def test_a_sphere_jumping_away_at_its_first_stamp_is_one_zero_length_step(flat_env):
+    # Seen on the AUV at t = 0, then (same stamp) 10 m away, where it stays.
+    t, track = _static([30.0, 30.0, 25.0])
+    away = [30.0, 40.0, 25.0]
+    spheres = _spheres([0.0, 0.0, 10.0], [[[30.0, 30.0, 25.0]], [away], [away]], [3.0], ["pod"])
+    report = validation.validate_trajectories(
+        flat_env, [(t, track)], ["a"], 5.0, time_step=1.0, obstacles=spheres
+    )
+    (v,) = report.violations
+    assert (v.t, v.count) == (0.0, 1)
+    assert report.min_obstacle_distance == pytest.approx(-3.0, abs=1e-12)
