@@ -139,6 +139,26 @@ def write_config(module: str, workdir: Path, warm: bool) -> Path:
     return path
 
 
+def warm_jit_cache(module: str, workdir: Path) -> None:
+    """Compile the config's ``[jit-cache] modules`` into the session's ``NUMBA_CACHE_DIR``
+    with the JIT on, for a session that runs with ``NUMBA_DISABLE_JIT=1``: an eagerly
+    compiled ``@numba.vectorize`` (mission/prediction/risk.py) cannot be built with the JIT
+    off, but loads from the cache. Its entry is keyed on its own file, which is not mutated."""
+    config = tomllib.loads((CONFIGS / f"{module}.toml").read_text())
+    modules = config.get("jit-cache", {}).get("modules", [])
+    if not modules:
+        return
+    env, _ = split_test_command(config["cosmic-ray"]["test-command"])
+    if "NUMBA_CACHE_DIR" not in env:
+        raise SystemExit("[jit-cache] needs NUMBA_CACHE_DIR in the test command's environment")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"} | {
+        "PYTHONPATH": str(workdir / "src"),
+        "NUMBA_CACHE_DIR": str(workdir / env["NUMBA_CACHE_DIR"]),
+    }
+    code = "".join(f"import {name}\n" for name in modules)
+    subprocess.run([sys.executable, "-c", code], cwd=workdir, env=env, check=True)
+
+
 # The warm runner. Importing numpy, scipy and numba takes seconds on a loaded machine, longer
 # than a module's tests; the server imports them once (every module the tests' collection
 # imports, except auvfleet and the tests themselves) and forks a child per test command, which
@@ -377,6 +397,7 @@ def main(argv: list[str] | None = None) -> int:
         run(["cr-filter-operators", "session.sqlite", config.name], workdir)
         skip_outside_scope(workdir, args.module)
     if not args.report:
+        warm_jit_cache(args.module, workdir)
         server = None
         if not args.cold:
             settings = tomllib.loads(config.read_text())["cosmic-ray"]

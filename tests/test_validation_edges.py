@@ -8,6 +8,10 @@ The scene is the DWA margin tests' flat open water: seabed at z = 2 m, the domai
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -17,7 +21,7 @@ from auvfleet.scenario.load import parse_scenario
 from auvfleet.validation.envelope import climb_ratio
 from auvfleet.validation.separation import time_grid
 from test_dwa_margins import SCENE
-from test_validation import open_water_env, straight
+from test_validation import OPEN_WATER, open_water_env, straight
 
 
 @pytest.fixture(scope="module")
@@ -175,9 +179,114 @@ def test_a_current_that_leaves_exactly_no_ground_speed_is_infeasible():
     # Head-on at the AUV's own speed: v_g = −1.5 + sqrt(1.5² − 1.5² + 1.5²) = 0.
     env = open_water_env(-1.5)
     path = straight([20, 20, 30], [180, 20, 30])
-    (v,) = validation.validate_fleet(env, [path], [1.5], ["a"], 5.0).violations
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # and no numpy warning on the way (0 m/s is no error)
+        (v,) = validation.validate_fleet(env, [path], [1.5], ["a"], 5.0).violations
     assert v.kind == "current_infeasible"
     assert validation.validate_fleet(env, [path], [1.51], ["a"], 5.0).feasible
+
+
+def test_a_cross_current_stronger_than_the_auv_is_infeasible_and_a_slow_auv_is_not():
+    # 1.6 m/s across a path of an AUV at 1.5 m/s: no heading holds the line.
+    env = open_water_env(1.6)
+    across = straight([60, 10, 30], [60, 90, 30])
+    (v,) = validation.validate_fleet(env, [across], [1.5], ["a"], 5.0).violations
+    assert v.kind == "current_infeasible"
+    # In still water an AUV slower than 1 m/s is feasible, at its own speed.
+    still = open_water_env(0.0)
+    report = validation.validate_fleet(still, [across], [0.5], ["a"], 5.0)
+    assert report.feasible
+    assert report.arrival_times["a"] == pytest.approx(80.0 / 0.5, rel=1e-9)
+
+
+def test_an_auv_whose_goal_is_its_start_arrives_at_once():
+    env = open_water_env(0.3)
+    stay = np.tile([60.0, 40.0, 30.0], (3, 1))
+    report = validation.validate_fleet(env, [stay], [1.5], ["a"], 5.0)
+    assert report.feasible and report.arrival_times["a"] == 0.0
+
+
+def _drifting(points, t):
+    """A current of 0.4 m/s along +x that turns to +y over the first 100 s [m/s]."""
+    turn = np.clip(np.asarray(t, dtype=np.float64) / 100.0, 0.0, 1.0)[..., None]
+    return np.zeros(np.shape(points)) + 0.4 * np.concatenate(
+        [1.0 - turn, turn, np.zeros_like(turn)], axis=-1
+    )
+
+
+def _line(length=100.0, n=201):
+    """Samples of a straight path along +x at z = 30 m."""
+    x = np.linspace(0.0, length, n)
+    return np.stack([x, np.zeros(n), np.full(n, 30.0)], axis=1)
+
+
+def test_the_timing_reports_the_current_met_at_each_segments_start_time():
+    env = SimpleNamespace(current=_drifting)
+    points = _line()
+    timing = validation.path_timing(env, points, 1.5)
+    assert timing.converged
+    met = _drifting(points[:-1], timing.t[:-1])
+    np.testing.assert_array_equal(timing.current, met)
+    e = np.array([1.0, 0.0, 0.0])
+    np.testing.assert_allclose(timing.margin, validation.ground_speed(met, e, 1.5), rtol=1e-12)
+    np.testing.assert_allclose(np.diff(timing.t), 0.5 / timing.margin, rtol=1e-9)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        timing.t = timing.t[:1]  # a timing cannot be changed after the fact
+
+
+def test_the_timing_warns_at_the_callers_line_when_its_sweep_does_not_converge(monkeypatch):
+    env = SimpleNamespace(current=_drifting)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        timing = validation.path_timing(env, _line(), 1.5)
+    assert timing.converged
+    monkeypatch.setattr(validation.timing, "_MAX_TIMING_ITER", 1)
+    with pytest.warns(RuntimeWarning, match="did not converge") as caught:
+        timing = validation.path_timing(env, _line(), 1.5)
+    assert not timing.converged
+    assert caught[0].filename == __file__
+
+
+def test_the_timing_of_a_single_point_and_of_no_points():
+    env = SimpleNamespace(current=_drifting)
+    timing = validation.path_timing(env, [[1.0, 2.0, 3.0]], 1.5)
+    assert timing.t.shape == (1,) and timing.t[0] == 0.0
+    assert timing.current.shape == (0, 3) and timing.margin.shape == (0,)
+    assert timing.converged
+    assert validation.path_timing(env, np.zeros((0, 3)), 1.5).t.shape == (0,)
+
+
+def test_an_infeasible_stretch_is_timed_at_the_still_water_speed():
+    # 2 m/s head-on against 1.5 m/s: no headway; the samples still get times, at V.
+    env = SimpleNamespace(current=lambda p, t: np.full(np.shape(p), (-2.0, 0.0, 0.0)))
+    timing = validation.path_timing(env, _line(), 1.5)
+    np.testing.assert_allclose(timing.margin, -0.5, rtol=1e-12)
+    assert timing.t[-1] == pytest.approx(100.0 / 1.5, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("current", "v_g"),
+    [((-1.0, 0.0), 0.5),  # head-on, weaker than the AUV
+     ((0.5, 1.5), 0.5)],  # across at exactly V: all of it spent crabbing, drifting on at 0.5
+)  # fmt: skip
+def test_a_slow_ground_speed_is_feasible_and_timed_at_that_speed(current, v_g):
+    u, v = current
+    text = OPEN_WATER.replace("background = [BG_U, 0.0]", f"background = [{u}, {v}]")
+    env = build_environment(parse_scenario(text).scenario)
+    report = validation.validate_fleet(env, [straight([20, 20, 30], [180, 20, 30])], [1.5],
+                                       ["a"], 5.0)  # fmt: skip
+    assert report.feasible
+    assert report.arrival_times["a"] == pytest.approx(160.0 / v_g, rel=1e-9)
+
+
+def test_ground_speed_of_many_tangents_at_once():
+    e = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    c = np.array([[0.5, 1.5, 0.0], [0.5, 1.5, 0.0], [0.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    v_g = validation.ground_speed(c, e, np.array([1.5, 1.5, 0.5, 1.5]))
+    # Across at exactly V: 0.5 on; with its 1.5 m/s: 1.5 + sqrt(1.5² − |c|² + 1.5²) = 1.5 + √2;
+    # still water: V; across faster than V: no root.
+    np.testing.assert_allclose(v_g[:3], [0.5, 1.5 + np.sqrt(2.0), 0.5], rtol=1e-12)
+    assert np.isnan(v_g[3])
 
 
 # --- the vehicle's envelope -------------------------------------------------------------------
@@ -273,13 +382,15 @@ def test_an_auv_leaving_a_sphere_is_nearest_where_it_starts(flat_env):
     assert report.min_obstacle_distance == pytest.approx(0.5, abs=1e-12)
 
 
-def test_a_sphere_passing_an_auv_between_grid_times_says_where_both_were(flat_env):
+@pytest.mark.parametrize("time_step", [3.0, 10.0])
+def test_a_sphere_passing_an_auv_between_grid_times_says_where_both_were(flat_env, time_step):
     # The sphere runs along y = 32 m at 2 m/s past the AUV holding still at (30, 30, 25):
-    # nearest at t = 5 s, inside the grid step [3, 6] s, 1 m inside its surface.
+    # nearest at t = 5 s, inside a grid step ([3, 6] s, or the only one, [0, 10] s), 1 m
+    # inside its surface.
     t, track = _static([30.0, 30.0, 25.0])
     spheres = _spheres(t, [[[20.0, 32.0, 25.0]], [[40.0, 32.0, 25.0]]], [3.0], ["pod"])
     report = validation.validate_trajectories(
-        flat_env, [(t, track)], ["a"], 5.0, time_step=3.0, obstacles=spheres
+        flat_env, [(t, track)], ["a"], 5.0, time_step=time_step, obstacles=spheres
     )
     (v,) = report.violations
     assert v.t == pytest.approx(5.0, abs=1e-12)
