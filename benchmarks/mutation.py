@@ -1,7 +1,7 @@
 """Mutation testing of the safety-critical modules with cosmic-ray (issue 15 point 5).
 
     python benchmarks/mutation.py obstacles                     # init, filter, exec, report
-    python benchmarks/mutation.py obstacles --rerun-survivors   # after adding tests
+    python benchmarks/mutation.py obstacles --rerun-survivors   # after adding tests (and resume)
     python benchmarks/mutation.py obstacles --report            # the table row again
 
 One session per module, configured by ``benchmarks/mutation/<module>.toml`` (the module's
@@ -291,11 +291,18 @@ def skip_outside_scope(workdir: Path, module: str) -> None:
 
 
 def reopen_survivors(module: str, workdir: Path) -> None:
-    """Copy tests/ again and forget the results of the survivors not listed as equivalent,
-    so that exec runs them again."""
-    shutil.rmtree(workdir / "tests")
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
-    shutil.copytree(REPO / "tests", workdir / "tests", ignore=ignore)
+    """Copy src/ and tests/ again and forget the results of the survivors not listed as
+    equivalent, so that exec runs them again (and any mutant not run yet).
+
+    The session's mutants are positions in the module under test: if that file changed
+    since ``init``, the session is stale and is not reopened."""
+    path = tomllib.loads((CONFIGS / f"{module}.toml").read_text())["cosmic-ray"]["module-path"]
+    if (REPO / path).read_bytes() != (workdir / path).read_bytes():
+        raise SystemExit(f"{path} changed since the session began: run it anew")
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
+    for folder in ("src", "tests"):  # the rest of the code may have moved on (a merge)
+        shutil.rmtree(workdir / folder)
+        shutil.copytree(REPO / folder, workdir / folder, ignore=ignore)
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import TestOutcome
 

@@ -74,28 +74,37 @@ def _polar(distance, bearing_deg):
     return np.array([distance * math.cos(b), distance * math.sin(b), 0.0])
 
 
-# Three neighbours with priority, 8 m away (inside the band d_safe < d < 2·d_safe):
+# Neighbours with priority in the band (closer than 2·d_safe), each with the θ_safe
+# [deg] it is judged with:
 # - alongside: abreast to the north on a parallel course, slower; a candidate straight on
 #   neither closes in nor diverges (closing speed exactly 0) at an angle of 0°;
 # - crossing: ahead to the north-east, on a course 17° off this one; an agile vehicle
 #   (±2 rad/s) has candidates converging slowly at a wide angle, slowly at a narrow one,
 #   and fast at a narrow one;
 # - closing in: almost abeam, coming straight at this vehicle: every angle is wide, and the
-#   candidates converge slower and faster than a_max·t_resp/Δt.
+#   candidates converge slower and faster than a_max·t_resp/Δt; judged with θ_safe = 94°
+#   too (past a right angle, as at high density), where some obtuse angles are too narrow;
+# - at θ_safe: ahead to the north-east, heading north, θ_safe = 90°: every candidate without
+#   a turn is at exactly 90° to it, which the window admits (the bound is inclusive);
+# - very close: 0.8 m to the north, coming south: the line of sight is a unit vector
+#   however close it is.
 AGILE = {"max_yaw_rate": 2.0, "max_yaw_accel": 4.0}
 WINDOW_SCENES = {
-    "alongside": (_polar(8.0, 90.0), _polar(0.45, 0.0), {}),
-    "crossing": (_polar(8.0, 60.0), _polar(0.41, 17.2), AGILE),
-    "closing in": (_polar(8.0, 80.0), _polar(0.3, -100.0), AGILE),
+    "alongside": (_polar(8.0, 90.0), _polar(0.45, 0.0), {}, 30.0),
+    "crossing": (_polar(8.0, 60.0), _polar(0.41, 17.2), AGILE, 30.0),
+    "closing in": (_polar(8.0, 80.0), _polar(0.3, -100.0), AGILE, 30.0),
+    "closing in, wide window": (_polar(8.0, 80.0), _polar(0.3, -100.0), AGILE, 94.0),
+    "at theta_safe": (_polar(8.0, 60.0), _polar(0.45, 90.0), {}, 90.0),
+    "very close": (_polar(0.8, 90.0), _polar(0.6, -90.0), {}, 30.0),
 }
 
 
 @pytest.mark.parametrize("scene", WINDOW_SCENES)
 def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene, scene):
     scenario, env = open_scene
-    offset, velocity, agility = WINDOW_SCENES[scene]
+    offset, velocity, agility, theta_deg = WINDOW_SCENES[scene]
     limits = dataclasses.replace(VehicleLimits.from_auv(scenario.auvs[0]), **agility)
-    cfg = dwa.DWAConfig()
+    cfg = dwa.DWAConfig(theta_safe=math.radians(theta_deg))
     state = _state()
     intent = START + offset + velocity * DT * np.arange(1, cfg.horizon + 1)[:, None]
     nb = dwa.Neighbour("b", START + offset, velocity, intent, holds=True)
@@ -119,6 +128,14 @@ def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene,
         assert np.all(wide)
         assert np.any(admissible & (closing > 0.0) & slow)  # allowed
         assert np.any(admissible & ~slow)  # rejected: converging too fast
+    if scene == "closing in, wide window":
+        assert np.any(admissible & (closing > 0.0) & slow & wide & (angle > np.pi / 2))
+        assert np.any(admissible & (closing > 0.0) & slow & ~wide & (angle > np.pi / 2))
+    if scene == "at theta_safe":
+        assert np.any(admissible & keeps & (closing > 0.0) & (angle == cfg.theta_safe))
+    if scene == "very close":
+        assert np.any(admissible & (closing > 0.5 * max_closing) & slow)  # allowed
+        assert np.any(admissible & ~slow & (closing < 1.25 * max_closing))  # rejected
     assert np.any(admissible & keeps) and np.any(admissible & ~keeps)
 
     decision = _decide(env, state, limits, hazards, [nb], cfg)
@@ -127,7 +144,20 @@ def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene,
     chosen, *_ = _window_oracle(state, decision.control[None], nb, limits, cfg.theta_safe)
     assert chosen[0]
     kept = np.linalg.norm(decision.rollout - intent, axis=-1).min()
-    assert kept >= SAFETY.d_safe + cfg.auv_margin
+    assert kept >= min(SAFETY.d_safe + cfg.auv_margin, np.linalg.norm(offset))
+
+
+def test_a_neighbour_at_the_same_point_leaves_the_window_open(open_scene):
+    # No line of sight to close along: the window rejects nothing (and turns nothing NaN).
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = _state()
+    intent = np.broadcast_to(START, (cfg.horizon, 3)).copy()
+    nb = dwa.Neighbour("b", START.copy(), _polar(0.45, 0.0), intent, holds=True)
+    r, _ = _candidates(env, state, limits, dwa.Hazards.none(cfg.horizon), [nb], cfg)
+    window, band = dwa._cooperative_ok(state, r, [nb], limits, cfg, SAFETY, DT, cfg.theta_safe)
+    assert band == [nb] and window.all()
 
 
 @pytest.mark.parametrize(

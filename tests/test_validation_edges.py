@@ -452,3 +452,40 @@ def test_a_sphere_jumping_away_at_its_first_stamp_is_one_zero_length_step(flat_e
     (v,) = report.violations
     assert (v.t, v.count) == (0.0, 1)
     assert report.min_obstacle_distance == pytest.approx(-3.0, abs=1e-12)
+
+
+# --- the dense sampling -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("length", "max_spacing"), [(90.0, None), (90.0, 0.5), (90.0, 0.2), (90.0, 1.3), (0.9, 0.1)]
+)
+def test_a_straight_path_is_sampled_in_equal_steps_just_inside_the_spacing(length, max_spacing):
+    # Start and goal only (D = 0): the spline is the straight line, uniform in u. The
+    # first pass places ceil(L / (0.9 s)) equal steps, and no refinement is needed.
+    spline = validation.path_spline([[0.0, 0.0, 20.0], [length, 0.0, 20.0]])
+    if max_spacing is None:
+        u, points = validation.dense_samples(spline)
+        max_spacing = 0.5  # the default
+    else:
+        u, points = validation.dense_samples(spline, max_spacing)
+    n = int(np.ceil(length / (0.9 * max_spacing)))
+    assert points.shape == (n + 1, 3) and u[0] == 0.0 and u[-1] == 1.0
+    np.testing.assert_allclose(np.diff(points[:, 0]), length / n, rtol=1e-9)
+
+
+def test_the_refinement_splits_each_long_step_into_equal_pieces(monkeypatch):
+    # A first pass 2.8 times too coarse: 65 steps of 90/65 = 1.38 m for 0.5 m, each split
+    # into ceil(1.38 / 0.25) = 6 equal pieces (aimed at half the limit).
+    monkeypatch.setattr(validation.sampling, "_FIRST_PASS_FRACTION", 2.8)
+    spline = validation.path_spline([[0.0, 0.0, 20.0], [90.0, 0.0, 20.0]])
+    _, points = validation.dense_samples(spline, 0.5)
+    assert points.shape == (65 * 6 + 1, 3)
+    np.testing.assert_allclose(np.diff(points[:, 0]), 90.0 / 390, rtol=1e-9)
+
+
+@pytest.mark.parametrize("max_spacing", [0.0, -0.5, -1.0, np.inf, np.nan])
+def test_a_spacing_that_is_not_a_positive_length_is_refused(max_spacing):
+    spline = validation.path_spline([[0.0, 0.0, 20.0], [90.0, 0.0, 20.0]])
+    with pytest.raises(ValueError, match="max_spacing must be positive"):
+        validation.dense_samples(spline, max_spacing)
