@@ -53,8 +53,8 @@ def _decide(env, state, limits, hazards, neighbours, cfg, goal=GOAL):
 def _window_oracle(state, first, neighbour, limits, theta_safe):
     """Per candidate, whether its first control keeps §5.4's window against a neighbour
     with priority: not converging on it, or converging no faster than a_max·t_resp/Δt at
-    an angle of at least θ_safe to its velocity. The velocity is the control's, at the
-    heading half-way through the step."""
+    an angle of at least θ_safe to its velocity (a right angle when either has none). The
+    velocity is the control's, at the heading half-way through the step."""
     heading = state.heading + 0.5 * first[:, 1] * DT
     v = np.stack(
         [first[:, 0] * np.cos(heading), first[:, 0] * np.sin(heading), first[:, 2]], axis=1
@@ -63,7 +63,8 @@ def _window_oracle(state, first, neighbour, limits, theta_safe):
     line_of_sight = line_of_sight / np.linalg.norm(line_of_sight)
     closing = (v - neighbour.velocity) @ line_of_sight
     speeds = np.linalg.norm(v, axis=1) * np.linalg.norm(neighbour.velocity)
-    angle = np.arccos(np.clip((v @ neighbour.velocity) / speeds, -1.0, 1.0))
+    cos = np.divide(v @ neighbour.velocity, speeds, out=np.zeros_like(speeds), where=speeds > 0)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0))
     max_closing = limits.max_accel * SAFETY.t_resp / DT
     ok = (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
     return ok, closing, angle, max_closing
@@ -87,7 +88,9 @@ def _polar(distance, bearing_deg):
 # - at θ_safe: ahead to the north-east, heading north, θ_safe = 90°: every candidate without
 #   a turn is at exactly 90° to it, which the window admits (the bound is inclusive);
 # - very close: 0.8 m to the north, coming south: the line of sight is a unit vector
-#   however close it is.
+#   however close it is;
+# - holding still, ahead to the north-north-east: no velocity to be at an angle to, so
+#   converging slowly enough is allowed.
 AGILE = {"max_yaw_rate": 2.0, "max_yaw_accel": 4.0}
 WINDOW_SCENES = {
     "alongside": (_polar(8.0, 90.0), _polar(0.45, 0.0), {}, 30.0),
@@ -96,6 +99,7 @@ WINDOW_SCENES = {
     "closing in, wide window": (_polar(8.0, 80.0), _polar(0.3, -100.0), AGILE, 94.0),
     "at theta_safe": (_polar(8.0, 60.0), _polar(0.45, 90.0), {}, 90.0),
     "very close": (_polar(0.8, 90.0), _polar(0.6, -90.0), {}, 30.0),
+    "holding still": (_polar(8.0, 70.0), np.zeros(3), {}, 30.0),
 }
 
 
@@ -133,6 +137,9 @@ def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene,
         assert np.any(admissible & (closing > 0.0) & slow & ~wide & (angle > np.pi / 2))
     if scene == "at theta_safe":
         assert np.any(admissible & keeps & (closing > 0.0) & (angle == cfg.theta_safe))
+    if scene == "holding still":
+        assert np.any(admissible & keeps & (closing > 0.0))
+        assert np.any(admissible & ~slow)
     if scene == "very close":
         assert np.any(admissible & (closing > 0.5 * max_closing) & slow)  # allowed
         assert np.any(admissible & ~slow & (closing < 1.25 * max_closing))  # rejected

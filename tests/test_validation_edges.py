@@ -254,6 +254,13 @@ def test_the_timing_of_a_single_point_and_of_no_points():
     assert timing.current.shape == (0, 3) and timing.margin.shape == (0,)
     assert timing.converged
     assert validation.path_timing(env, np.zeros((0, 3)), 1.5).t.shape == (0,)
+    # Two samples are one segment; a repeated sample is a zero-length one, given +inf.
+    still = SimpleNamespace(current=lambda p, t: np.zeros(np.shape(p)))
+    timing = validation.path_timing(still, [[0.0, 0.0, 30.0], [3.0, 0.0, 30.0]], 1.5)
+    np.testing.assert_allclose(timing.t, [0.0, 2.0], rtol=1e-12)
+    timing = validation.path_timing(still, [[0, 0, 30], [3, 0, 30], [3, 0, 30], [6, 0, 30]], 1.5)
+    np.testing.assert_allclose(timing.t, [0.0, 2.0, 2.0, 4.0], rtol=1e-12)
+    np.testing.assert_array_equal(timing.margin, [1.5, np.inf, 1.5])
 
 
 def test_an_infeasible_stretch_is_timed_at_the_still_water_speed():
@@ -438,6 +445,7 @@ def test_a_jump_of_the_auvs_track_into_a_sphere_seen_at_that_instant_only(flat_e
     report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, obstacles=spheres)
     (v,) = report.violations
     assert (v.kind, v.t, v.position) == ("dynamic_obstacle", 5.0, (30.0, 31.0, 25.0))
+    assert v.count == 1  # the last half metre of the jump, swept once
     assert report.min_obstacle_distance == pytest.approx(-0.5, abs=1e-12)
 
 
