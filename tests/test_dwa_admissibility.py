@@ -90,7 +90,12 @@ def _polar(distance, bearing_deg):
 # - very close: 0.8 m to the north, coming south: the line of sight is a unit vector
 #   however close it is;
 # - holding still, ahead to the north-north-east: no velocity to be at an angle to, so
-#   converging slowly enough is allowed.
+#   converging slowly enough is allowed;
+# - ahead, turning: dead ahead and slower; an agile vehicle's hard turns (half a radian
+#   of heading in the step) converge slowly enough, and at enough of an angle (20°);
+# - at the closing limit: dead ahead at 1 m/s; straight on at 1.5 m/s closes at exactly
+#   a_max·t_resp/Δt = 0.5 m/s, which the window admits (the bound is inclusive), at the
+#   angle of a climb or dive (θ_safe = 3°).
 AGILE = {"max_yaw_rate": 2.0, "max_yaw_accel": 4.0}
 WINDOW_SCENES = {
     "alongside": (_polar(8.0, 90.0), _polar(0.45, 0.0), {}, 30.0),
@@ -100,6 +105,8 @@ WINDOW_SCENES = {
     "at theta_safe": (_polar(8.0, 60.0), _polar(0.45, 90.0), {}, 90.0),
     "very close": (_polar(0.8, 90.0), _polar(0.6, -90.0), {}, 30.0),
     "holding still": (_polar(8.0, 70.0), np.zeros(3), {}, 30.0),
+    "ahead, turning": (_polar(9.5, 0.0), _polar(0.8, 0.0), AGILE, 20.0),
+    "at the closing limit": (_polar(9.5, 0.0), _polar(1.0, 0.0), {}, 3.0),
 }
 
 
@@ -140,6 +147,10 @@ def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene,
     if scene == "holding still":
         assert np.any(admissible & keeps & (closing > 0.0))
         assert np.any(admissible & ~slow)
+    if scene == "ahead, turning":
+        assert np.any(admissible & keeps & (closing > 0.0) & (np.abs(r.first[:, 1]) >= 1.5))
+    if scene == "at the closing limit":
+        assert np.any(admissible & keeps & (closing == max_closing))
     if scene == "very close":
         assert np.any(admissible & (closing > 0.5 * max_closing) & slow)  # allowed
         assert np.any(admissible & ~slow & (closing < 1.25 * max_closing))  # rejected

@@ -497,3 +497,38 @@ def test_a_spacing_that_is_not_a_positive_length_is_refused(max_spacing):
     spline = validation.path_spline([[0.0, 0.0, 20.0], [90.0, 0.0, 20.0]])
     with pytest.raises(ValueError, match="max_spacing must be positive"):
         validation.dense_samples(spline, max_spacing)
+
+
+# --- the fleet's planned paths ----------------------------------------------------------------
+
+
+def test_planned_paths_are_checked_from_the_start_of_the_mission():
+    # Two AUVs leave 4 m apart at right angles: closer than d_safe only in the first second.
+    env = open_water_env(0.0)
+    paths = [straight([20, 20, 30], [180, 20, 30]), straight([20, 24, 30], [20, 90, 30])]
+    report = validation.validate_fleet(env, paths, [1.5, 1.5], ["a", "b"], 5.0)
+    (v,) = report.violations
+    assert (v.kind, v.t, v.other) == ("separation", 0.0, "b")
+    assert report.min_separation == pytest.approx(4.0, abs=1e-9)
+
+
+def test_turns_between_grid_times_are_checked_where_they_happen(flat_env):
+    # Grid times 0 and 10 s only. The sphere comes to the AUV and goes back between them
+    # (its stamp at 5 s); then the AUV goes to a resting sphere and back (its sample at 5 s).
+    # At both grid times each is where it started, 10 m off: only the turn meets.
+    t3, t2 = np.array([0.0, 5.0, 10.0]), np.array([0.0, 10.0])
+    far, near = [30.0, 40.0, 25.0], [30.0, 31.0, 25.0]
+    auv = _static([30.0, 30.0, 25.0])
+    there_and_back = _spheres(t3, [[far], [near], [far]], [2.0], ["pod"])
+    report = validation.validate_trajectories(
+        flat_env, [auv], ["a"], 5.0, time_step=10.0, obstacles=there_and_back
+    )
+    (v,) = report.violations
+    assert v.t == 5.0 and report.min_obstacle_distance == pytest.approx(-1.0, abs=1e-12)
+    resting = _spheres(t2, [[far], [far]], [2.0], ["pod"])
+    visit = (t3, np.array([[30.0, 30.0, 25.0], [30.0, 39.0, 25.0], [30.0, 30.0, 25.0]]))
+    report = validation.validate_trajectories(
+        flat_env, [visit], ["a"], 5.0, time_step=10.0, obstacles=resting
+    )
+    (v,) = report.violations
+    assert v.t == 5.0 and report.min_obstacle_distance == pytest.approx(-1.0, abs=1e-12)
