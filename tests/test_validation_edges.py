@@ -197,6 +197,7 @@ def test_a_cross_current_stronger_than_the_auv_is_infeasible_and_a_slow_auv_is_n
     report = validation.validate_fleet(still, [across], [0.5], ["a"], 5.0)
     assert report.feasible
     assert report.arrival_times["a"] == pytest.approx(80.0 / 0.5, rel=1e-9)
+    assert report.time_step == pytest.approx(0.5 / 0.5)  # 0.5 m per step at its speed
 
 
 def test_an_auv_whose_goal_is_its_start_arrives_at_once():
@@ -532,3 +533,32 @@ def test_turns_between_grid_times_are_checked_where_they_happen(flat_env):
     )
     (v,) = report.violations
     assert v.t == 5.0 and report.min_obstacle_distance == pytest.approx(-1.0, abs=1e-12)
+
+
+def test_a_logged_track_is_checked_between_its_points_on_every_leg(small_env):
+    # Three fixes; the second leg runs through 'sonar-1' (centre (60, 40), radius 8 m)
+    # between fixes that are both clear of it.
+    t = np.array([0.0, 10.0, 30.0])
+    track = np.array([[45.0, 60.0, 30.0], [45.0, 40.0, 30.0], [75.0, 40.0, 30.0]])
+    report = validation.validate_trajectories(small_env, [(t, track)], ["a"], 5.0)
+    assert [v.kind for v in report.violations] == ["inside_solid"]
+    assert report.sample_spacing <= 0.5
+
+
+@pytest.fixture(scope="module")
+def small_env(small_scenario_text):
+    return build_environment(parse_scenario(small_scenario_text).scenario)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, np.inf, np.nan])
+def test_spacings_and_time_steps_that_are_not_positive_lengths_are_refused(flat_env, bad):
+    t, track = _static([20.0, 30.0, 25.0])
+    with pytest.raises(ValueError, match="max_spacing must be positive"):
+        validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, max_spacing=bad)
+    with pytest.raises(ValueError, match="time_step must be positive"):
+        validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, time_step=bad)
+
+
+def test_no_trajectories_is_an_error_that_says_so(flat_env):
+    with pytest.raises(ValueError, match="no trajectories to validate"):
+        validation.validate_trajectories(flat_env, [], [], 5.0)
