@@ -436,12 +436,15 @@ def test_an_auv_seen_at_a_single_instant_inside_a_sphere(flat_env):
     assert report.min_obstacle_distance == pytest.approx(-2.0, abs=1e-12)
 
 
-def test_a_jump_of_the_auvs_track_into_a_sphere_seen_at_that_instant_only(flat_env):
-    # A position fix moves the AUV 1 m at t = 5 s, the one time the sphere was seen: the jump
-    # is checked as swept, and ends 0.5 m inside.
+@pytest.mark.parametrize("last", [False, True])
+def test_a_jump_of_the_auvs_track_into_a_sphere_seen_at_that_instant_only(flat_env, last):
+    # A position fix moves the AUV 1 m at t = 5 s, the one time the sphere was seen (and,
+    # if ``last``, the track's last time): the jump is checked as swept, and ends 0.5 m inside.
     t = np.array([0.0, 5.0, 5.0, 10.0])
     track = np.array([[30.0, 20.0, 25.0], [30.0, 30.0, 25.0], [30.0, 31.0, 25.0],
                       [30.0, 20.0, 25.0]])  # fmt: skip
+    if last:
+        t, track = t[:3], track[:3]
     spheres = _spheres([5.0], [[[30.0, 33.0, 25.0]]], [2.5], ["pod"])
     report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, obstacles=spheres)
     (v,) = report.violations
