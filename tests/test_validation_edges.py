@@ -565,3 +565,27 @@ def test_spacings_and_time_steps_that_are_not_positive_lengths_are_refused(flat_
 def test_no_trajectories_is_an_error_that_says_so(flat_env):
     with pytest.raises(ValueError, match="no trajectories to validate"):
         validation.validate_trajectories(flat_env, [], [], 5.0)
+
+
+def test_the_validators_take_their_arguments_by_name_and_options_only_by_name(flat_env):
+    cp = straight([20, 20, 30], [100, 20, 30])
+    report = validation.validate_fleet(
+        env=flat_env, control_points=[cp], speeds=[1.5], names=["a"], d_safe=5.0
+    )
+    assert report.feasible
+    with pytest.raises(TypeError):
+        validation.validate_fleet(flat_env, [cp], [1.5], ["a"], 5.0, 0.5)  # max_spacing
+
+
+@pytest.mark.parametrize("d_safe", [-1.0, np.inf, np.nan])
+def test_a_d_safe_that_is_not_a_distance_is_refused(flat_env, d_safe):
+    with pytest.raises(ValueError, match="d_safe must be non-negative"):
+        validation.validate_trajectories(flat_env, [_static([20, 30, 25])], ["a"], d_safe)
+
+
+def test_the_time_step_of_slow_tracks_keeps_them_within_the_spacing(flat_env):
+    # 0.4 m/s: 0.5 m per step is a step of 1.25 s.
+    t = np.array([0.0, 50.0])
+    track = np.array([[20.0, 30.0, 25.0], [40.0, 30.0, 25.0]])
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0)
+    assert report.time_step == pytest.approx(1.25, rel=1e-12)
