@@ -470,7 +470,8 @@ def test_a_sphere_jumping_away_at_its_first_stamp_is_one_zero_length_step(flat_e
 
 
 @pytest.mark.parametrize(
-    ("length", "max_spacing"), [(90.0, None), (90.0, 0.5), (90.0, 0.2), (90.0, 1.3), (0.9, 0.1)]
+    ("length", "max_spacing"),
+    [(90.0, None), (90.0, 0.5), (90.0, 0.2), (90.0, 1.3), (0.9, 0.1), (0.3, 0.5)],
 )
 def test_a_straight_path_is_sampled_in_equal_steps_just_inside_the_spacing(length, max_spacing):
     # Start and goal only (D = 0): the spline is the straight line, uniform in u. The
@@ -494,6 +495,11 @@ def test_the_refinement_splits_each_long_step_into_equal_pieces(monkeypatch):
     _, points = validation.dense_samples(spline, 0.5)
     assert points.shape == (65 * 6 + 1, 3)
     np.testing.assert_allclose(np.diff(points[:, 0]), 90.0 / 390, rtol=1e-9)
+
+
+def test_a_path_needs_a_start_and_a_goal():
+    with pytest.raises(ValueError, match="at least 2 control points"):
+        validation.path_spline([[0.0, 0.0, 20.0]])
 
 
 @pytest.mark.parametrize("max_spacing", [0.0, -0.5, -1.0, np.inf, np.nan])
