@@ -1,7 +1,7 @@
 """Mutation testing of the safety-critical modules with cosmic-ray (issue 15 point 5).
 
     python benchmarks/mutation.py obstacles                     # init, filter, exec, report
-    python benchmarks/mutation.py obstacles --rerun-survivors   # after adding tests
+    python benchmarks/mutation.py obstacles --rerun-survivors   # after adding tests (and resume)
     python benchmarks/mutation.py obstacles --report            # the table row again
 
 One session per module, configured by ``benchmarks/mutation/<module>.toml`` (the module's
@@ -139,6 +139,26 @@ def write_config(module: str, workdir: Path, warm: bool) -> Path:
     return path
 
 
+def warm_jit_cache(module: str, workdir: Path) -> None:
+    """Compile the config's ``[jit-cache] modules`` into the session's ``NUMBA_CACHE_DIR``
+    with the JIT on, for a session that runs with ``NUMBA_DISABLE_JIT=1``: an eagerly
+    compiled ``@numba.vectorize`` (mission/prediction/risk.py) cannot be built with the JIT
+    off, but loads from the cache. Its entry is keyed on its own file, which is not mutated."""
+    config = tomllib.loads((CONFIGS / f"{module}.toml").read_text())
+    modules = config.get("jit-cache", {}).get("modules", [])
+    if not modules:
+        return
+    env, _ = split_test_command(config["cosmic-ray"]["test-command"])
+    if "NUMBA_CACHE_DIR" not in env:
+        raise SystemExit("[jit-cache] needs NUMBA_CACHE_DIR in the test command's environment")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"} | {
+        "PYTHONPATH": str(workdir / "src"),
+        "NUMBA_CACHE_DIR": str(workdir / env["NUMBA_CACHE_DIR"]),
+    }
+    code = "".join(f"import {name}\n" for name in modules)
+    subprocess.run([sys.executable, "-c", code], cwd=workdir, env=env, check=True)
+
+
 # The warm runner. Importing numpy, scipy and numba takes seconds on a loaded machine, longer
 # than a module's tests; the server imports them once (every module the tests' collection
 # imports, except auvfleet and the tests themselves) and forks a child per test command, which
@@ -271,11 +291,18 @@ def skip_outside_scope(workdir: Path, module: str) -> None:
 
 
 def reopen_survivors(module: str, workdir: Path) -> None:
-    """Copy tests/ again and forget the results of the survivors not listed as equivalent,
-    so that exec runs them again."""
-    shutil.rmtree(workdir / "tests")
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
-    shutil.copytree(REPO / "tests", workdir / "tests", ignore=ignore)
+    """Copy src/ and tests/ again and forget the results of the survivors not listed as
+    equivalent, so that exec runs them again (and any mutant not run yet).
+
+    The session's mutants are positions in the module under test: if that file changed
+    since ``init``, the session is stale and is not reopened."""
+    path = tomllib.loads((CONFIGS / f"{module}.toml").read_text())["cosmic-ray"]["module-path"]
+    if (REPO / path).read_bytes() != (workdir / path).read_bytes():
+        raise SystemExit(f"{path} changed since the session began: run it anew")
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
+    for folder in ("src", "tests"):  # the rest of the code may have moved on (a merge)
+        shutil.rmtree(workdir / folder)
+        shutil.copytree(REPO / folder, workdir / folder, ignore=ignore)
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import TestOutcome
 
@@ -377,6 +404,7 @@ def main(argv: list[str] | None = None) -> int:
         run(["cr-filter-operators", "session.sqlite", config.name], workdir)
         skip_outside_scope(workdir, args.module)
     if not args.report:
+        warm_jit_cache(args.module, workdir)
         server = None
         if not args.cold:
             settings = tomllib.loads(config.read_text())["cosmic-ray"]
