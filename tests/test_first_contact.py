@@ -287,6 +287,42 @@ def test_ctrl_c_inside_the_jit_compiler_is_still_one_line_and_130(monkeypatch, c
     assert err.split() == ["interrupted"], err
 
 
+def test_ctrl_c_swallowed_by_the_jit_compiler_still_stops_the_command(
+    monkeypatch, capsys, tmp_path
+):
+    """The CI failure of 2026-12-22: on a fresh clone SIGINT landed in a ctypes callback of
+    the compiler, which then carried on compiling; the plan ran on for minutes and the user's
+    Ctrl-C was lost. The interrupt that could not leave the callback is sent again, and the
+    command stops within a moment, at 130, in one line."""
+    import ctypes
+
+    import auvfleet.cli.entry as entry
+
+    worked = []
+
+    def compiler_that_carries_on(args):
+        callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
+        callback()  # the KeyboardInterrupt is raised here, and cannot leave the callback
+        deadline = time.monotonic() + 20.0
+        while time.monotonic() < deadline:  # the command's work, as if nothing happened
+            worked.append(sum(range(1000)))
+        return 0
+
+    monkeypatch.setattr(entry, "cmd_env", compiler_that_carries_on)
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        started = time.monotonic()
+        code = entry.main(["env", "--out", str(tmp_path / "env")])
+        elapsed = time.monotonic() - started
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+    err = capsys.readouterr().err
+    assert code == 130
+    assert err.split() == ["interrupted"], err
+    assert worked and elapsed < 10.0  # stopped by the resent signal, not by the work's end
+
+
 # --- the numba compilation note -----------------------------------------------------------
 
 
