@@ -96,7 +96,8 @@ class MissionResult:
     executed_times : list of ndarray (T_i,)
         Times of ``executed_paths`` [s].
     segmentation_points : list of ndarray (K_i, 3)
-        The local goals on each global path [m].
+        The local goals of each AUV's route in force at the end of the mission: its global
+        path's, or after a re-plan the last re-planned route's [m].
     deviation_markers : list of ndarray (n_i, 3)
         Where each executed path departs from its global path by more than the marker
         threshold (the paper's red balls) [m].
@@ -113,7 +114,8 @@ class MissionResult:
     events : list of dict
         Logged events in time order: ``{"t", "auv", "event", "detail"}`` with event one of
         ``"recovery"``, ``"replan"``, ``"speed_correction"``, ``"cooperation"``,
-        ``"segment"``, ``"arrived"``.
+        ``"segment"``, ``"arrived"``. A ``"segment"`` event's detail is the index of the
+        local goal now pursued on the route in force, so a re-plan starts it again at 0.
     """
 
     names: tuple[str, ...]
