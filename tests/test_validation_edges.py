@@ -9,6 +9,7 @@ The scene is the DWA margin tests' flat open water: seabed at z = 2 m, the domai
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import warnings
 from types import SimpleNamespace
 
@@ -485,6 +486,32 @@ def test_a_straight_path_is_sampled_in_equal_steps_just_inside_the_spacing(lengt
     n = int(np.ceil(length / (0.9 * max_spacing)))
     assert points.shape == (n + 1, 3) and u[0] == 0.0 and u[-1] == 1.0
     np.testing.assert_allclose(np.diff(points[:, 0]), length / n, rtol=1e-9)
+
+
+@pytest.mark.parametrize("max_spacing", [0.3, 0.5, 1.0])
+def test_a_bending_path_is_sampled_at_equal_arc_length_from_end_to_end(max_spacing):
+    # Sharp bends in the first and the last spline interval, where an arc-length estimate
+    # that skipped an end interval (or sampled it coarsely) would be short: the first pass
+    # places ceil(L / (0.9 s)) steps of equal true arc length (to the 64-chord estimate's
+    # accuracy) plus the three interior knots, and no refinement is needed.
+    from scipy.integrate import quad
+
+    spline = validation.path_spline(
+        [[0, 0, 20], [4, 9, 20], [30, 10, 22], [60, -5, 20], [64, 4, 20]]
+    )
+    speed = spline.derivative()
+
+    def arc(a: float, b: float) -> float:
+        return quad(lambda v: np.linalg.norm(speed(v)), a, b, limit=200, epsabs=1e-12)[0]
+
+    length = arc(0.0, 1.0)  # 92.73 m
+    u, points = validation.dense_samples(spline, max_spacing)
+    n = int(np.ceil(length / (0.9 * max_spacing)))
+    assert points.shape == (n + 1 + 3, 3)
+    at_knot = np.isin(u, spline.x)
+    steps = np.array([arc(a, b) for a, b in itertools.pairwise(u)])
+    between = steps[~(at_knot[:-1] | at_knot[1:])]
+    np.testing.assert_allclose(between, length / n, rtol=0.01)
 
 
 def test_the_refinement_splits_each_long_step_into_equal_pieces(monkeypatch):
