@@ -359,6 +359,81 @@ def test_a_pass_between_grid_times_is_seen():
         assert terms.separation_violations[0] >= 1
 
 
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_pass_between_grid_times_is_seen_in_a_frame_centred_on_it(axis):
+    # Head-on along each axis in turn, 2 m apart across, through the origin of the frame
+    # (a geo scenario's local frame is centred on its site) halfway between the only two
+    # grid times: 40 m apart at both. How close a pair can have come in between is bounded
+    # by each AUV's step between the grid times, 40 m — whatever the coordinates' signs,
+    # and a vertical step counts as much as a horizontal one.
+    env = make_env()
+    along = np.zeros(3)
+    along[axis] = 20.0
+    across = np.zeros(3)
+    across[(axis + 1) % 3] = 2.0
+    a = line(-along, along)
+    b = line(along + across, -along + across)
+    s = settings(n_auvs=2, time_samples=2)
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.min_separation[0] == pytest.approx(2.0, abs=1e-9)
+        assert terms.separation_violations[0] == 1  # at the second grid time's step
+
+
+def test_a_one_point_time_grid_measures_the_fleet_at_the_start():
+    env = make_env()
+    a = line([10, 50, 30], [110, 50, 30])
+    b = line([10, 53, 30], [60, 90, 30])  # 3 m beside a at t = 0, then away
+    s = settings(n_auvs=2, time_samples=1)
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.min_separation[0] == pytest.approx(3.0)
+        assert terms.separation_violations[0] == 1
+
+
+def test_communication_accepts_a_vertical_straight_line_separation():
+    # Straight lines 30 m apart in depth only, d_com = 10 m: flying them costs nothing;
+    # 10 m more apart in depth costs 10 m at every grid time.
+    env = make_env()
+    a = line([10, 50, 10], [110, 50, 10])
+    b = line([10, 50, 40], [110, 50, 40])
+    s = dataclasses.replace(
+        settings(n_auvs=2, d_safe=1.0, d_com=10.0, time_samples=20),
+        starts=np.stack([a[0], b[0]]),
+        goals=np.stack([a[-1], b[-1]]),
+    )
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.communication[0] == 0.0
+    deeper = a - np.array([0.0, 0.0, 10.0])
+    for terms in both(env, np.stack([deeper, b])[None], s):
+        assert terms.communication[0] == pytest.approx(10.0)
+
+
+def test_communication_below_a_metre_of_d_com():
+    # d_com = 0.5 m (a tether, say), two AUVs 0.8 m apart on the same straight line: 0.3 m
+    # beyond d_com at every grid time.
+    env = make_env()
+    a = line([10, 50, 30], [110, 50, 30])
+    b = a + np.array([0.0, 0.8, 0.0])
+    s = settings(n_auvs=2, d_safe=0.1, d_com=0.5, time_samples=20)
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.communication[0] == pytest.approx(0.3)
+
+
+def test_only_the_topologys_pairs_pay_for_communication():
+    # A chain 0 – 1 – 2: AUVs 0 and 2 are 60 m apart, beyond d_com = 40 m, but are not a
+    # pair of the topology; 0 – 1 and 1 – 2 are 30 m apart, within it. Nothing is charged.
+    env = make_env()
+    paths = np.stack([line([10, y, 30], [110, y, 30]) for y in (20.0, 50.0, 80.0)])
+    s = dataclasses.replace(
+        settings(n_auvs=3, d_safe=1.0, d_com=40.0, time_samples=20),
+        pairs=topology_pairs(3, "chain"),
+    )
+    for terms in both(env, paths[None], s):
+        assert terms.communication[0] == 0.0
+    everyone = settings(n_auvs=3, d_safe=1.0, d_com=40.0, time_samples=20)
+    for terms in both(env, paths[None], everyone):
+        assert terms.communication[0] == pytest.approx(20.0)
+
+
 def test_smoothing_candidates_move_a_few_knots_of_one_auv_towards_their_neighbours():
     env = make_env()
     s = FleetSettings(
