@@ -259,29 +259,44 @@ def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_partial_folder(scen, tmp
     assert not out.exists()  # made by this run, removed with its partial files
 
 
+def _interrupt_in_a_callback() -> None:
+    """SIGINT raised inside a ctypes callback, as in llvmlite's callbacks of numba's
+    compiler: the KeyboardInterrupt is raised there and cannot leave the callback."""
+    import ctypes
+
+    ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))()
+
+
+def _main_under_a_terminals_sigint(argv: list[str]) -> tuple[int, float]:
+    """``main(argv)`` with SIGINT as a user's terminal gives it (a suite started in the
+    background inherits it ignored); its exit status and wall time [s]."""
+    import auvfleet.cli.entry as entry
+
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        started = time.monotonic()
+        code = entry.main(argv)
+        elapsed = time.monotonic() - started
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+    return code, elapsed
+
+
 def test_ctrl_c_inside_the_jit_compiler_is_still_one_line_and_130(monkeypatch, capsys, tmp_path):
     """The CI failure of 2026-12-16: SIGINT landed in llvmlite's ctypes callback while
     numba compiled a kernel. Python printed "Exception ignored ... KeyboardInterrupt" and
     numba then raised an unrelated RuntimeError, so the command ended with a traceback and
     exit 1. Here the same sequence, made deterministic: a signal raised inside a ctypes
     callback, then the RuntimeError a half-compiled kernel gives."""
-    import ctypes
-
     import auvfleet.cli.entry as entry
 
     def interrupted_while_compiling(args):
-        callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
-        callback()  # the KeyboardInterrupt is raised here, and cannot leave the callback
+        _interrupt_in_a_callback()
         raise RuntimeError("no compiled object yet for <Library '_cubic_pieces'>")
 
     monkeypatch.setattr(entry, "cmd_env", interrupted_while_compiling)
-    # A suite started in the background inherits SIGINT ignored: give it a terminal's.
-    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        code = entry.main(["env", "--out", str(tmp_path / "env")])
-        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
-    finally:
-        signal.signal(signal.SIGINT, inherited)
+    code, _ = _main_under_a_terminals_sigint(["env", "--out", str(tmp_path / "env")])
     err = capsys.readouterr().err
     assert code == 130
     assert err.split() == ["interrupted"], err
@@ -294,29 +309,19 @@ def test_ctrl_c_swallowed_by_the_jit_compiler_still_stops_the_command(
     the compiler, which then carried on compiling; the plan ran on for minutes and the user's
     Ctrl-C was lost. The interrupt that could not leave the callback is sent again, and the
     command stops within a moment, at 130, in one line."""
-    import ctypes
-
     import auvfleet.cli.entry as entry
 
     worked = []
 
     def compiler_that_carries_on(args):
-        callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
-        callback()  # the KeyboardInterrupt is raised here, and cannot leave the callback
+        _interrupt_in_a_callback()
         deadline = time.monotonic() + 20.0
         while time.monotonic() < deadline:  # the command's work, as if nothing happened
             worked.append(sum(range(1000)))
         return 0
 
     monkeypatch.setattr(entry, "cmd_env", compiler_that_carries_on)
-    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        started = time.monotonic()
-        code = entry.main(["env", "--out", str(tmp_path / "env")])
-        elapsed = time.monotonic() - started
-        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
-    finally:
-        signal.signal(signal.SIGINT, inherited)
+    code, elapsed = _main_under_a_terminals_sigint(["env", "--out", str(tmp_path / "env")])
     err = capsys.readouterr().err
     assert code == 130
     assert err.split() == ["interrupted"], err
