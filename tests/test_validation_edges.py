@@ -622,3 +622,74 @@ def test_the_time_step_of_slow_tracks_keeps_them_within_the_spacing(flat_env):
     track = np.array([[20.0, 30.0, 25.0], [40.0, 30.0, 25.0]])
     report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0)
     assert report.time_step == pytest.approx(1.25, rel=1e-12)
+
+
+# --- the validators' arguments and tracks -----------------------------------------------------
+
+
+def test_validate_trajectories_takes_its_scene_by_name_and_its_options_only_by_name(flat_env):
+    t, track = _static([30.0, 30.0, 25.0])
+    report = validation.validate_trajectories(
+        env=flat_env, trajectories=[(t, track)], names=["a"], d_safe=5.0, max_spacing=0.5
+    )
+    assert report.feasible
+    with pytest.raises(TypeError):
+        validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, 0.5)
+
+
+def test_a_safety_distance_of_zero_is_accepted():
+    env = open_water_env(0.0)
+    paths = [straight([20, 20, 30], [180, 20, 30]), straight([20, 40, 30], [180, 40, 30])]
+    report = validation.validate_fleet(env, paths, [1.5, 1.5], ["a", "b"], 0.0)
+    assert report.feasible and report.min_separation == pytest.approx(20.0)
+
+
+def test_no_paths_to_validate_is_refused_by_name():
+    with pytest.raises(ValueError, match="no paths to validate"):
+        validation.validate_fleet(open_water_env(0.0), [], [], [], 5.0)
+
+
+@pytest.mark.parametrize(
+    ("t", "points", "message"),
+    [
+        ([0.0, 1.0], [[30.0, 30.0, 25.0], [31.0, 30.0, np.nan]], "must be finite"),
+        ([0.0, 1.0], [[30.0, 30.0], [31.0, 30.0]], r"need t \(N,\) and positions \(N, 3\)"),
+        ([], np.zeros((0, 3)), r"need t \(N,\) and positions \(N, 3\)"),
+    ],
+)
+def test_a_logged_track_must_be_finite_three_dimensional_and_not_empty(
+    flat_env, t, points, message
+):
+    with pytest.raises(ValueError, match=message):
+        validation.validate_trajectories(flat_env, [(t, points)], ["a"], 5.0)
+
+
+def test_an_approach_within_the_last_sample_interval_of_a_plan_is_seen():
+    # a ends 0.1 m from b, which holds still at its start: closer than d_safe = 0.2 m only
+    # in the last 0.1 m of a's 90 m, inside its last sample interval (0.45 m): the time grid
+    # runs to the last arrival.
+    env = open_water_env(0.0)
+    a = straight([10, 50, 30], [100, 50, 30])
+    b = np.array([[100.1, 50.0, 30.0], [100.1, 50.0, 30.0]])
+    report = validation.validate_fleet(env, [a, b], [1.5, 1.5], ["a", "b"], 0.2)
+    assert report.min_separation == pytest.approx(0.1, abs=1e-9)
+    assert _separations(report)
+
+
+def test_a_logged_track_keeps_its_own_steps_when_they_are_short_enough(flat_env):
+    # Logged at 0.3 m steps, within max_spacing = 0.5 m: nothing is inserted.
+    t = np.arange(11) * 0.2
+    track = np.stack([30.0 + 1.5 * t, np.full(11, 30.0), np.full(11, 25.0)], axis=1)
+    report = validation.validate_trajectories(flat_env, [(t, track)], ["a"], 5.0, max_spacing=0.5)
+    assert report.sample_spacing == pytest.approx(0.3)
+
+
+def test_tracks_logged_faster_than_once_a_second_are_compared_on_a_grid_as_fine(flat_env):
+    # Logged every 0.5 s at 1.5 m/s; a and b meet head-on (1 m apart across) 10 s in.
+    t = np.arange(41) * 0.5
+    x = 30.0 + 1.5 * t
+    a = np.stack([x, np.full(41, 30.0), np.full(41, 25.0)], axis=1)
+    b = np.stack([x[::-1], np.full(41, 31.0), np.full(41, 25.0)], axis=1)
+    report = validation.validate_trajectories(flat_env, [(t, a), (t, b)], ["a", "b"], 5.0)
+    assert report.min_separation == pytest.approx(1.0, abs=1e-6)
+    assert report.time_step == pytest.approx(0.5 / 1.5)  # max_spacing / the fastest AUV
