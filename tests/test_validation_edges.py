@@ -666,12 +666,15 @@ def test_a_logged_track_must_be_finite_three_dimensional_and_not_empty(
 
 def test_an_approach_within_the_last_sample_interval_of_a_plan_is_seen():
     # a ends 0.1 m from b, which holds still at its start: closer than d_safe = 0.2 m only
-    # in the last 0.1 m of a's 90 m, inside its last sample interval (0.45 m): the time grid
-    # runs to the last arrival.
+    # in the last 0.1 m of a's 90 m, inside its last sample interval (0.45 m). a is slow
+    # (0.5 m/s) and c, elsewhere, fast (1.5 m/s), so the time grid's step (1/3 s) is much
+    # shorter than a's last interval (0.9 s): the grid must run to the last arrival itself.
     env = open_water_env(0.0)
     a = straight([10, 50, 30], [100, 50, 30])
     b = np.array([[100.1, 50.0, 30.0], [100.1, 50.0, 30.0]])
-    report = validation.validate_fleet(env, [a, b], [1.5, 1.5], ["a", "b"], 0.2)
+    c = straight([20, 80, 30], [30, 80, 30])
+    report = validation.validate_fleet(env, [a, b, c], [0.5, 1.5, 1.5], ["a", "b", "c"], 0.2)
+    assert report.time_step == pytest.approx(0.5 / 1.5)
     assert report.min_separation == pytest.approx(0.1, abs=1e-9)
     assert _separations(report)
 
