@@ -379,6 +379,33 @@ def test_a_pass_between_grid_times_is_seen_in_a_frame_centred_on_it(axis):
         assert terms.separation_violations[0] == 1  # at the second grid time's step
 
 
+def test_a_pass_between_grid_times_is_seen_beside_a_closer_pair_holding_still():
+    # As above along x, with two more AUVs holding still 10 m apart far from the pass: the
+    # least separation at the first grid time is then 10 m, not the passing pair's 40 m, so
+    # only the bound on the passing AUVs' steps keeps the kernel from skipping their pair.
+    env = make_env()
+    a = line([-20, 0, 0], [20, 0, 0])
+    b = line([20, 2, 0], [-20, 2, 0])
+    c = line([0, 50, 0], [0, 50, 0])
+    d = line([0, 60, 0], [0, 60, 0])
+    s = settings(n_auvs=4, time_samples=2)
+    for terms in both(env, np.stack([a, b, c, d])[None], s):
+        assert terms.min_separation[0] == pytest.approx(2.0, abs=1e-9)
+
+
+def test_a_hop_shorter_than_a_second_is_timed_on_its_own_duration():
+    # Two AUVs part from 0.5 m to 2.1 m apart in 0.67 s (1 m at 1.5 m/s), d_com = 0.5 m:
+    # the common time grid spans their 0.67 s, and the kernel charges what the reference
+    # does.
+    env = make_env()
+    a = line([10, 50, 30], [11, 50, 30])
+    b = line([10, 50.5, 30], [9, 50.5, 30])
+    s = settings(n_auvs=2, d_safe=0.1, d_com=0.5, time_samples=20)
+    fused, ref = both(env, np.stack([a, b])[None], s)
+    assert ref.communication[0] > 0.5
+    np.testing.assert_allclose(fused.communication, ref.communication, rtol=1e-12)
+
+
 def test_a_one_point_time_grid_measures_the_fleet_at_the_start():
     env = make_env()
     a = line([10, 50, 30], [110, 50, 30])

@@ -401,7 +401,8 @@ def evaluate_reference(paths: np.ndarray, env: Environment, s: FleetSettings) ->
     seg_len = np.linalg.norm(seg, axis=-1)
     # The vehicle's envelope: each segment's climb, each interior sample's turn.
     rise = np.abs(seg[..., 2])
-    cap = s.climb_ceiling[None, :, None] * seg_len
+    with np.errstate(invalid="ignore"):  # inf (unchecked) × a zero-length segment: NaN, not steep
+        cap = s.climb_ceiling[None, :, None] * seg_len
     steep = rise > cap
     a, b = seg[:, :, :-1, :2], seg[:, :, 1:, :2]
     cross = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
