@@ -379,18 +379,37 @@ def test_a_pass_between_grid_times_is_seen_in_a_frame_centred_on_it(axis):
         assert terms.separation_violations[0] == 1  # at the second grid time's step
 
 
-def test_a_pass_between_grid_times_is_seen_beside_a_closer_pair_holding_still():
-    # As above along x, with two more AUVs holding still 10 m apart far from the pass: the
-    # least separation at the first grid time is then 10 m, not the passing pair's 40 m, so
-    # only the bound on the passing AUVs' steps keeps the kernel from skipping their pair.
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_pass_between_grid_times_is_seen_beside_a_closer_pair_holding_still(axis):
+    # As above, with two more AUVs holding still 10 m apart far from the pass: the least
+    # separation at the first grid time is then 10 m, not the passing pair's 40 m, so only
+    # the bound on the passing AUVs' steps keeps the kernel from skipping their pair.
     env = make_env()
-    a = line([-20, 0, 0], [20, 0, 0])
-    b = line([20, 2, 0], [-20, 2, 0])
-    c = line([0, 50, 0], [0, 50, 0])
-    d = line([0, 60, 0], [0, 60, 0])
+    along = np.zeros(3)
+    along[axis] = 20.0
+    across = np.zeros(3)
+    across[(axis + 1) % 3] = 2.0
+    aside = np.zeros(3)
+    aside[(axis + 2) % 3] = 50.0
+    a = line(-along, along)
+    b = line(along + across, -along + across)
+    c = line(aside, aside)
+    d = line(1.2 * aside, 1.2 * aside)
     s = settings(n_auvs=4, time_samples=2)
     for terms in both(env, np.stack([a, b, c, d])[None], s):
         assert terms.min_separation[0] == pytest.approx(2.0, abs=1e-9)
+
+
+def test_a_pair_exactly_d_safe_plus_the_margin_apart_is_not_a_violation():
+    env = make_env()
+    # Holding still (so that no interpolation rounds their positions), d_safe 5 m + the
+    # margin 1.5 m apart: exactly at the bound, which is not closer than it.
+    a = np.tile([10.0, 50.0, 30.0], (101, 1))
+    b = np.tile([10.0, 56.5, 30.0], (101, 1))
+    s = dataclasses.replace(settings(n_auvs=2, time_samples=50), separation_margin=1.5)
+    for terms in both(env, np.stack([a, b])[None], s):
+        assert terms.min_separation[0] == 6.5
+        assert terms.separation_violations[0] == 0 and terms.separation_shortfall[0] == 0.0
 
 
 def test_a_hop_shorter_than_a_second_is_timed_on_its_own_duration():
