@@ -296,6 +296,79 @@ def test_fused_matches_reference_on_random_swarms():
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
 
 
+def _swarm_with_the_envelope(turn_radius, climb_limit):
+    """A random swarm of 3 AUVs in the cylinder scene, and its problem with the given
+    vehicle limits (None: unchecked)."""
+    env = make_env(cylinders=[CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)], seabed=5.0)
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=3).__dict__,
+            "starts": np.array([[5, 5, 30], [5, 20, 30], [5, 35, 30.0]]),
+            "goals": np.array([[195, 95, 30], [195, 80, 30], [195, 65, 30.0]]),
+            "turn_radius": turn_radius,
+            "climb_limit": climb_limit,
+        }
+    )
+    problem = FleetPathProblem(env, s, n_knots=5, n_samples=80)
+    X = np.random.default_rng(5).uniform(problem.lower, problem.upper, (12, problem.n_var))
+    return env, s, problem, X
+
+
+LIMITS = {
+    "turn": (np.array([15.0, 25.0, 40.0]), None),
+    "climb": (None, np.array([0.15, 0.3, 0.5])),
+    "both": (np.array([15.0, 25.0, 40.0]), np.array([0.15, 0.3, 0.5])),
+}
+
+
+@pytest.mark.parametrize("limits", list(LIMITS))
+def test_the_envelope_on_the_samples_polygon_matches_the_reference(limits):
+    # Without control points the kernel judges the turn through three samples and the
+    # climb of each segment, as the reference does.
+    env, s, problem, X = _swarm_with_the_envelope(*LIMITS[limits])
+    paths = problem.paths(X)
+    fused, _ = problem.terms_of_paths(paths)
+    ref = evaluate_reference(paths, env, s)
+    unchecked, _ = _swarm_with_the_envelope(None, None)[2].terms_of_paths(paths)
+    assert np.all(fused.violations > unchecked.violations)  # every plan breaks a limit
+    for name in ("violations", "violation_depth"):
+        np.testing.assert_allclose(
+            getattr(fused, name), getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name
+        )
+
+
+@pytest.mark.parametrize("limits", list(LIMITS))
+def test_the_envelope_on_the_spline_matches_the_validators_radius_and_climb(limits):
+    # With control points the kernel judges the spline's own derivatives at the samples:
+    # what it adds to the violations and their depth is what the validator's turn_radius
+    # and climb_ratio (scipy's spline, another code) give at the samples' parameters.
+    from auvfleet.validation import path_spline
+    from auvfleet.validation.envelope import climb_ratio, turn_radius
+
+    _, s, problem, X = _swarm_with_the_envelope(*LIMITS[limits])
+    with_limits, _ = problem.terms(X)
+    without, _ = _swarm_with_the_envelope(None, None)[2].terms(X)
+    ctrl = problem.control_points(X)
+    _, piece, local = problem.model.pieces
+    u = piece / (ctrl.shape[2] - 1) + local
+    du = 1.0 / (u.size - 1)
+    for p in range(X.shape[0]):
+        for m in range(3):
+            spline = path_spline(ctrl[p, m])
+            radius, climb = turn_radius(spline, u), climb_ratio(spline, u)
+            tight = radius < s.turn_floor[m]
+            steep = climb > s.climb_ceiling[m]
+            speed = np.linalg.norm(spline(u, 1), axis=1)
+            depth = (s.turn_floor[m] - radius[tight]).sum() + (
+                (np.abs(spline(u, 1)[:, 2]) - s.climb_ceiling[m] * speed)[steep].sum() * du
+            )
+            added = with_limits.violations[p, m] - without.violations[p, m]
+            assert added == tight.sum() + steep.sum()
+            assert with_limits.violation_depth[p, m] - without.violation_depth[
+                p, m
+            ] == pytest.approx(depth, rel=1e-9, abs=1e-9)
+
+
 def test_communication_either_side_of_d_com_matches_the_reference():
     # Five AUVs abreast, 9 m apart, wandering across and along: pairs pass in and out of
     # d_com = 20 m and of their straight-line separation, so the kernel settles some pairs
