@@ -14,7 +14,7 @@ from auvfleet.environment.density import DensityField
 from auvfleet.environment.dynamic import DynamicModel, DynamicObstacles
 from auvfleet.environment.environment import Environment
 from auvfleet.environment.frozen_current import FrozenLambOseenCurrent
-from auvfleet.environment.obstacles import CylinderSolid, StaticObstacles
+from auvfleet.environment.obstacles import CuboidSolid, CylinderSolid, StaticObstacles
 from auvfleet.environment.terrain import Terrain
 from auvfleet.planning.objectives import (
     FleetSettings,
@@ -28,14 +28,27 @@ from auvfleet.planning.spline import control_points, sample_paths, spline_basis
 BOUNDS = np.array([[0.0, 200.0], [0.0, 100.0], [0.0, 60.0]])
 
 
-def make_env(background=(0.0, 0.0), cylinders=(), vortices=(), seabed=0.0) -> Environment:
+def make_env(
+    background=(0.0, 0.0),
+    cylinders=(),
+    vortices=(),
+    seabed=0.0,
+    *,
+    cuboids=(),
+    terrain=None,
+    layers=None,
+) -> Environment:
+    """The test box: a flat seabed (or ``terrain``), solids, and a one-layer current of
+    ``background`` (or ``layers``: [(z, background), ...])."""
     x = np.linspace(0, 200, 101)
     y = np.linspace(0, 100, 51)
-    terrain = Terrain(x, y, np.full((51, 101), seabed))
-    obstacles = StaticObstacles(cylinders)
+    if terrain is None:
+        terrain = Terrain(x, y, np.full((51, 101), seabed))
+    obstacles = StaticObstacles(cylinders, cuboids)
+    layers = layers or [(30.0, background)]
     current = FrozenLambOseenCurrent(
-        layers_z=[30.0],
-        backgrounds=[background],
+        layers_z=[z for z, _ in layers],
+        backgrounds=[bg for _, bg in layers],
         vortices=list(vortices),
         nu=0.5,
         domain_x=(0.0, 200.0),
@@ -46,7 +59,10 @@ def make_env(background=(0.0, 0.0), cylinders=(), vortices=(), seabed=0.0) -> En
     )
     dynamic = DynamicObstacles([], [], [], [], [], DynamicModel(), terrain.floor_height, BOUNDS)
     density = DensityField.from_occupancy(
-        BOUNDS, 5.0, lambda p: (p[..., 2] < seabed) | (obstacles.clearance(p) < 0), 10.0
+        BOUNDS,
+        5.0,
+        lambda p: (p[..., 2] < terrain.floor_height(p[..., :2])) | (obstacles.clearance(p) < 0),
+        10.0,
     )
     return Environment(BOUNDS, terrain, obstacles, dynamic, current, density, seed=0)
 
@@ -294,6 +310,38 @@ def test_fused_matches_reference_on_random_swarms():
     for name, value in fused.as_dict().items():
         np.testing.assert_allclose(value, getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name)
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
+
+
+def test_fused_matches_reference_on_a_sloping_seabed_with_a_cuboid_and_two_current_layers():
+    # The seabed slopes in x and y on a grid whose origin is not 0 and whose cells are not
+    # square; a cuboid stands beside the cylinder; the current has two layers that differ,
+    # and the AUVs climb through them: the kernel's terrain lookup, the cuboid's clearance
+    # and the current's depth at each segment's midpoint, as the reference has them.
+    x = np.linspace(-10.0, 210.0, 56)  # 4 m cells
+    y = np.linspace(-5.0, 105.0, 23)  # 5 m cells
+    gx, gy = np.meshgrid(x, y)
+    env = make_env(
+        cylinders=[CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)],
+        cuboids=[CuboidSolid("k", (40.0, 55.0), (20.0, 15.0), 40.0)],
+        terrain=Terrain(x, y, 2.0 + 0.03 * gx + 0.05 * gy),
+        layers=[(15.0, (0.3, 0.0)), (45.0, (-0.1, 0.25))],
+    )
+    env.current_field = as_gridded(env.current_field)
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=3).__dict__,
+            "starts": np.array([[5, 5, 20], [5, 20, 25], [5, 35, 30.0]]),
+            "goals": np.array([[195, 95, 45], [195, 80, 40], [195, 65, 50.0]]),
+        }
+    )
+    problem = FleetPathProblem(env, s, n_knots=5, n_samples=80)
+    X = np.random.default_rng(11).uniform(problem.lower, problem.upper, (16, problem.n_var))
+    paths = problem.paths(X)
+    fused, _ = problem.terms_of_paths(paths)
+    ref = evaluate_reference(paths, env, s)
+    assert np.isfinite(ref.energy).all() and ref.violations.sum() > 0
+    for name, value in fused.as_dict().items():
+        np.testing.assert_allclose(value, getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name)
 
 
 def _swarm_with_the_envelope(turn_radius, climb_limit):
