@@ -213,6 +213,18 @@ def test_altitude_band_and_seabed():
         assert terms.min_altitude[2, 0] == pytest.approx(-1.0)
 
 
+def test_an_altitude_band_whose_lower_edge_is_the_seabed_has_no_division_by_zero():
+    # altitude = [0, 40] is a valid band: its threat band has no width. A path touching the
+    # seabed exactly, then running above it, then dipping below: threat 1 for every sample
+    # below the seabed, 0 at and above it — finite, in the kernel and the reference.
+    env = make_env(seabed=10.0)
+    z = np.concatenate([np.full(20, 10.0), np.full(60, 25.0), np.full(21, 9.0)])
+    paths = np.stack([np.linspace(10, 110, 101), np.full(101, 50.0), z], axis=1)[None, None]
+    s = dataclasses.replace(settings(), altitude_min=np.array([0.0]))
+    for terms in both(env, paths, s):
+        assert terms.threat[0, 0] == pytest.approx(21.0)
+
+
 def test_outside_the_box_is_a_violation():
     env = make_env()
     paths = line([10, 50, 30], [10, 50, 70], 41)[None, None]  # climbs through the surface

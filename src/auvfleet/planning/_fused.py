@@ -66,10 +66,14 @@ def sample_paths_kernel(ctrl, coef, piece, local, out):  # pragma: no cover - ji
 
 @numba.njit(cache=True, inline="always")
 def _phi(gap, width):  # pragma: no cover - jit
-    if width > 0.0 and gap >= width:
+    if gap >= width:
         # Clear of the solid or the band, the common case: (width − gap)/width ≤ 0, so
         # the division would give 0 as well.
         return 0.0
+    if width <= 0.0:
+        # A band of no width (an altitude band whose lower edge is the seabed): below
+        # its edge is the whole threat, and no division by 0 (at gap = 0 it gave NaN).
+        return 1.0
     r = (width - gap) / width
     if r <= 0.0:
         return 0.0

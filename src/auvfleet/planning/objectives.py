@@ -350,8 +350,13 @@ def closest_approach(rel: np.ndarray) -> np.ndarray:
 
 
 def _phi(gap: np.ndarray, width: float) -> np.ndarray:
-    """Threat shape: 0 for gap ≥ width, rising to 1 at gap ≤ 0, ((width − gap)/width)²."""
-    return np.clip((width - gap) / width, 0.0, 1.0) ** 2
+    """Threat shape: 0 for gap ≥ width, rising to 1 at gap ≤ 0, ((width − gap)/width)²; a
+    band of no width (width 0) is 0 at gap ≥ 0 and 1 below."""
+    gap = np.asarray(gap, dtype=np.float64)
+    width = np.asarray(width, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shape = np.clip((width - gap) / width, 0.0, 1.0) ** 2
+    return np.where(gap >= width, 0.0, np.where(width > 0.0, shape, 1.0))
 
 
 def planning_box(bounds: np.ndarray, margin: float) -> np.ndarray:
