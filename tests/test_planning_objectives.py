@@ -492,6 +492,16 @@ def test_a_pass_between_grid_times_is_seen():
         assert terms.separation_violations[0] >= 1
 
 
+def _head_on_through_the_origin(axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two AUVs head-on along ``axis``, 2 m apart across, from 20 m either side of the
+    origin: 40 m apart at the start and the end, 2 m halfway."""
+    along = np.zeros(3)
+    along[axis] = 20.0
+    across = np.zeros(3)
+    across[(axis + 1) % 3] = 2.0
+    return line(-along, along), line(along + across, -along + across)
+
+
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_a_pass_between_grid_times_is_seen_in_a_frame_centred_on_it(axis):
     # Head-on along each axis in turn, 2 m apart across, through the origin of the frame
@@ -500,12 +510,7 @@ def test_a_pass_between_grid_times_is_seen_in_a_frame_centred_on_it(axis):
     # by each AUV's step between the grid times, 40 m — whatever the coordinates' signs,
     # and a vertical step counts as much as a horizontal one.
     env = make_env()
-    along = np.zeros(3)
-    along[axis] = 20.0
-    across = np.zeros(3)
-    across[(axis + 1) % 3] = 2.0
-    a = line(-along, along)
-    b = line(along + across, -along + across)
+    a, b = _head_on_through_the_origin(axis)
     s = settings(n_auvs=2, time_samples=2)
     for terms in both(env, np.stack([a, b])[None], s):
         assert terms.min_separation[0] == pytest.approx(2.0, abs=1e-9)
@@ -518,14 +523,9 @@ def test_a_pass_between_grid_times_is_seen_beside_a_closer_pair_holding_still(ax
     # separation at the first grid time is then 10 m, not the passing pair's 40 m, so only
     # the bound on the passing AUVs' steps keeps the kernel from skipping their pair.
     env = make_env()
-    along = np.zeros(3)
-    along[axis] = 20.0
-    across = np.zeros(3)
-    across[(axis + 1) % 3] = 2.0
+    a, b = _head_on_through_the_origin(axis)
     aside = np.zeros(3)
     aside[(axis + 2) % 3] = 50.0
-    a = line(-along, along)
-    b = line(along + across, -along + across)
     c = line(aside, aside)
     d = line(1.2 * aside, 1.2 * aside)
     s = settings(n_auvs=4, time_samples=2)
