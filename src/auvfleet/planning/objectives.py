@@ -245,7 +245,8 @@ def fitness_parts(terms: FleetTerms, settings: FleetSettings) -> tuple[np.ndarra
 
 def combine_parts(parts, factors) -> np.ndarray:
     """Σ_k factors[k]·parts[k], in order: with factors (1, c) it is base + c·penalty, bit
-    for bit, and a factor of 0 adds nothing."""
+    for bit, and a factor of 0 adds nothing. J here and every optimizer's re-scoring of
+    remembered plans (``Optimizer._rescore``) add their parts with this one function."""
     total = parts[0] * factors[0]
     for part, factor in zip(parts[1:], factors[1:], strict=True):
         total = total + factor * part

@@ -61,6 +61,7 @@ from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
+from auvfleet.planning.objectives import combine_parts
 from auvfleet.scenario.optimizer_params import OPTIMIZER_PARAMS, SEEDINGS, Range, coerce_param
 
 from .seeding import channel_seeded_population
@@ -390,10 +391,8 @@ class Optimizer:
         if not self._has_parts:
             return parts[0]
         factors = [float(c) for c in self._problem.part_factors(progress)]
-        total = parts[0] * factors[0]
         with np.errstate(invalid="ignore"):
-            for part, factor in zip(parts[1:], factors[1:], strict=True):
-                total = total + factor * part
+            total = combine_parts(parts, factors)
         return np.where(np.isfinite(total), total, np.inf)
 
     @property
