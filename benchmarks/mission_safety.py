@@ -7,7 +7,10 @@ For every scenario and seed s = 0 … N−1: plan with the algorithm (seed s), f
 mission (seed s: obstacle motion, sensor noise, re-planning), and let the independent
 validator judge the executed trajectories against the seabed, the solids, the domain, the
 other AUVs (d_safe) and the moving obstacles. Prints one Markdown table per scenario, one
-row per seed, and a summary line.
+row per seed, and a summary line. "Speed changes (undone)" counts, over the fleet, the
+steps at which an AUV under way changed its speed (after its first 8 steps, its
+acceleration from rest), and in brackets those undone by a change the other way within
+two steps (1 s at Δt = 0.5 s): chatter.
 """
 
 from __future__ import annotations
@@ -17,10 +20,24 @@ import time
 import warnings
 from collections import Counter
 
+import numpy as np
+
 from auvfleet.environment.build import build_loaded
 from auvfleet.mission.simulate import run_mission
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
+
+
+def speed_changes(trace) -> tuple[int, int]:
+    """(changes of speed, changes undone within two steps) over the fleet's AUVs under way,
+    after their first 8 steps."""
+    changes = undone = 0
+    for m in range(trace.speeds.shape[1]):
+        dv = np.diff(trace.speeds[trace.active[:, m], m][8:])
+        steps = np.flatnonzero(np.abs(dv) > 1e-9)
+        changes += steps.size
+        undone += int(np.sum((np.diff(steps) <= 2) & (np.diff(np.sign(dv[steps])) != 0)))
+    return changes, undone
 
 
 def main() -> None:
@@ -40,9 +57,10 @@ def main() -> None:
         print(
             "| seed | plan | reached | collisions | min separation | min clearance "
             "| min altitude | min obstacle gap | max deviation | replans (predicted) "
-            "| speed corrections | weight adaptations | recoveries | sim time | wall |"
+            "| speed corrections | weight adaptations | recoveries | speed changes (undone) "
+            "| sim time | wall |"
         )
-        print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         reached_all = collisions = below_d_safe = infeasible = 0
         kinds: Counter = Counter()
         min_sep = float("inf")
@@ -51,7 +69,7 @@ def main() -> None:
             plan = plan_fleet(scenario, env, algorithm=args.algorithm, seed=seed)
             if not plan.feasible:
                 infeasible += 1
-                print(f"| {seed} | infeasible |{' – |' * 13}")
+                print(f"| {seed} | infeasible |{' – |' * 14}")
                 continue
             r = run_mission(scenario, env, plan, seed=seed, algorithm=args.algorithm)
             m = r.metrics
@@ -63,13 +81,16 @@ def main() -> None:
             min_sep = min(min_sep, m["min_separation"])
             for key in ("replans", "predicted_replans", "speed_corrections", "weight_adaptations"):
                 acts[key] += m[key]
+            changes, undone = speed_changes(r.trace)
+            acts["speed_changes"] += changes
+            acts["undone"] += undone
             print(
                 f"| {seed} | feasible | {n_reached}/{len(r.reached)} | {len(r.collisions)} "
                 f"| {m['min_separation']:.2f} m | {m['min_clearance']:.2f} m "
                 f"| {m['min_altitude']:.2f} m | {m['min_obstacle_distance']:.2f} m "
                 f"| {m['max_deviation']:.1f} m | {m['replans']} ({m['predicted_replans']}) "
                 f"| {m['speed_corrections']} | {m['weight_adaptations']} | {m['recoveries']} "
-                f"| {m['sim_time']:.0f} s | {m['wall_time']:.1f} s |",
+                f"| {changes} ({undone}) | {m['sim_time']:.0f} s | {m['wall_time']:.1f} s |",
                 flush=True,
             )
         kinds_text = ", ".join(f"{k} {n}" for k, n in kinds.items()) or "none"
@@ -80,7 +101,8 @@ def main() -> None:
             f"{infeasible}/{args.seeds}. Mechanisms that acted: {acts['replans']} re-plans "
             f"({acts['predicted_replans']} with the obstacles' forecast), "
             f"{acts['speed_corrections']} speed corrections, {acts['weight_adaptations']} "
-            "channel-weight adaptations.\n",
+            f"channel-weight adaptations. Speed: {acts['speed_changes']} changes, "
+            f"{acts['undone']} of them undone within 1 s.\n",
             flush=True,
         )
 

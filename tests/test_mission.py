@@ -362,10 +362,15 @@ def test_an_auv_parked_at_its_goal_is_kept_clear_of():
     assert result.arrival_times["b"] < 30.0  # parked before a comes by (x = 60 at ~33 s)
     assert result.collisions == []
     assert all(result.reached.values())
-    # b holds its goal once arrived; a's executed track keeps d_safe from it throughout.
+    # b holds where it arrived (within the goal tolerance of its goal); a's executed track
+    # keeps d_safe from it throughout.
     ta, qa = result.executed_times[0], result.executed_paths[0]
+    tb, qb = result.executed_times[1], result.executed_paths[1]
+    parked = qb[-1]
+    assert np.linalg.norm(parked - [60.0, 40.0, 25.0]) <= scenario.mission.goal_tolerance
+    assert np.linalg.norm(qb[tb >= result.arrival_times["b"]] - parked, axis=1).max() < 1e-6
     after = ta >= result.arrival_times["b"]
-    gap = np.linalg.norm(qa[after] - np.array([60.0, 40.0, 25.0]), axis=1)
+    gap = np.linalg.norm(qa[after] - parked, axis=1)
     assert gap.min() >= scenario.safety.d_safe
     assert result.metrics["min_separation"] >= scenario.safety.d_safe
 

@@ -62,3 +62,42 @@ def test_speed_holds_on_a_steep_climb_past_every_local_goal():
     assert changes <= 2
     assert under_way.min() >= cruise - 1e-9
     assert result.metrics["max_deviation"] < 4.0
+
+
+def _reversals(v: np.ndarray, within: int = 2) -> int:
+    """Changes of speed undone (the other way) within ``within`` steps: chatter."""
+    dv = np.diff(v)
+    steps = np.flatnonzero(np.abs(dv) > 1e-9)
+    return int(np.sum((np.diff(steps) <= within) & (np.diff(np.sign(dv[steps])) != 0)))
+
+
+@pytest.mark.parametrize("follower_speed", [1.6, 1.8])
+def test_speed_is_steady_ahead_of_a_faster_auv_it_gives_way_to(follower_speed):
+    """The default mission's auv-1 alternated 1.75 / 2.0 m/s for 6 s ahead of a faster AUV
+    with priority (more route left) 8 m behind it: §5.4's cooperative window lets the
+    yielding vehicle not close in on it, so it must keep above the other's speed.
+
+    Two causes, one per case. At 1.6 m/s behind: the candidates' speeds were a_max·Δt =
+    0.25 m/s apart and holding the speed was not one of them, so the vehicle went to 1.75
+    (admissible), then towards 1.5 (admissible for one step at 1.75's distance), then back
+    (61 changes of speed in 73 steps). At 1.8 m/s: the vehicle that had pulled away to the
+    band's edge (2·d_safe) slowed to cruise outside it and sped up inside it (65 changes);
+    the band now has a hysteresis."""
+    lead = auv("lead", (30.0, 40.0, 25.0), (110.0, 40.0, 25.0))
+    follower = auv("follower", (21.0, 40.0, 25.0), (104.0, 44.0, 25.0))
+    follower += f"speed = {follower_speed}\n"
+    scenario, env = build(open_water(lead + follower, mission="max_departure_delay = 0.0"))
+    result = run_mission(scenario, env, straight_plan(scenario), seed=0)
+    assert result.reached == {"lead": True, "follower": True}
+    assert result.collisions == []
+    assert result.metrics["min_separation"] >= scenario.safety.d_safe
+    active = result.trace.active[:, 0]
+    v = result.trace.speeds[active, 0]
+    far = np.linalg.norm(result.trace.positions[active, 0] - scenario.auvs[0].goal, axis=1)
+    under_way = v[8:][far[8:] > 2.0 * scenario.mission.segment_spacing]
+    # Before: 55–61 changes of speed in these ~55 steps, nearly all of them undone at the
+    # next step. Now a few steps up and down as the faster AUV closes in and falls back;
+    # the follower's own speed wavers, and at 1.8 m/s the least admissible speed sits
+    # between the candidates' 1.75 and 2.0: two changes are undone within a second.
+    assert int((np.abs(np.diff(under_way)) > 1e-9).sum()) <= 8
+    assert _reversals(under_way) <= 2

@@ -92,6 +92,10 @@ class DWAConfig:
         farther inside the hard constraints [m].
     floor_margin : float
         Kept above the vehicle's altitude floor (``VehicleLimits.altitude_floor``) [m].
+    band_hysteresis : float
+        A neighbour enters the cooperative trigger band within 2·d_safe and leaves it
+        beyond 2·d_safe plus this distance [m] (docs/decisions.md, "The cooperative
+        band's hysteresis").
     """
 
     samples: int = 50
@@ -112,6 +116,7 @@ class DWAConfig:
     collision_threshold: float = 0.5
     recovery_tie: float = 0.5
     floor_margin: float = 0.5
+    band_hysteresis: float = 2.5
 
 
 @dataclass(frozen=True)
@@ -192,6 +197,7 @@ class Decision:
     collision_probability: float = 0.0
     weights: np.ndarray = field(default_factory=lambda: np.zeros(4))
     d_safe_dynamic: float = 0.0
+    band: tuple[str, ...] = ()  # the neighbours in the cooperative trigger band
 
 
 def _norm(a: np.ndarray) -> np.ndarray:
@@ -320,16 +326,28 @@ def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, 
     return _Slack(static, dynamic, auv, d_min, d_dyn)
 
 
-def _cooperative_ok(state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe):
-    """Cooperative window of §5.4 for the yielding vehicle; None when no neighbour is in
-    the trigger band (or none holds)."""
-    band = [
+def _band(state, neighbours, cfg, safety, banded=()) -> list[Neighbour]:
+    """The neighbours of the cooperative trigger band (§5.4): those under way that have
+    priority, within 2·d_safe — or, already in it at the last decision (``banded``: their
+    names), within 2·d_safe + ``cfg.band_hysteresis``. With one edge, a vehicle ahead of a
+    faster one it yielded to sped up inside the band and slowed down outside it, every
+    other step."""
+    return [
         nb
         for nb in neighbours
         if nb.holds
         and not nb.parked
-        and np.linalg.norm(nb.position - state.position) < 2.0 * safety.d_safe
+        and np.linalg.norm(nb.position - state.position)
+        < 2.0 * safety.d_safe + (cfg.band_hysteresis if nb.name in banded else 0.0)
     ]
+
+
+def _cooperative_ok(
+    state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe, banded=()
+):
+    """Cooperative window of §5.4 for the yielding vehicle; None when no neighbour is in
+    the trigger band (:func:`_band`; or none holds)."""
+    band = _band(state, neighbours, cfg, safety, banded)
     if not band:
         return None, band
     u = r.first
@@ -419,6 +437,7 @@ def dwa_step(
     progress: float,
     density_ratio: float = 0.0,
     beyond=None,
+    banded: Sequence[str] = (),
 ) -> Decision:
     """One decision of the improved DWA.
 
@@ -445,6 +464,9 @@ def dwa_step(
     beyond : array_like, shape (3,), optional
         The next local goal [m], when ``goal`` is one the vehicle passes on its way rather
         than one it stops at (the last, or a waiting AUV's start).
+    banded : sequence of str
+        The neighbours in this vehicle's cooperative trigger band at its last decision
+        (``Decision.band``): the band's edge has a hysteresis.
 
     Returns
     -------
@@ -462,13 +484,16 @@ def dwa_step(
     lo, hi = dynamic_window(state, limits, dt, steps)
     yaw_step = cfg.yaw_resolution / (1.0 + density_ratio)
     targets = step_targets(
-        lo, hi, cfg.samples, cfg.vertical_levels, yaw_step, limits.cruise_speed, v_ref
-    )
+        lo, hi, cfg.samples, cfg.vertical_levels, yaw_step, limits.cruise_speed, v_ref,
+        speed_now=state.speed,
+    )  # fmt: skip
     r = _roll(env, t, state, limits, targets, dt, steps, cfg, hazards)
     slack = _slack(env, state, r, hazards, neighbours, cfg, safety, limits)
     admissible = slack.total >= 0.0
     theta = cfg.theta_safe * (1.0 + density_ratio)
-    coop, band = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
+    coop, band = _cooperative_ok(
+        state, r, neighbours, limits, cfg, safety, dt, theta, tuple(banded)
+    )
     # What the vehicle would choose if the moving obstacles were not there: the candidate
     # the speed correction of §4.3 looks at (below).
     clear = np.minimum(slack.static, slack.auv) >= 0.0
@@ -571,7 +596,7 @@ def dwa_step(
         if p_coll > cfg.collision_threshold and preferred != best:
             fix = _speed_correction(
                 env, t, state, limits, r.targets[preferred], p, hazards, cfg, safety, dt,
-                neighbours, theta if band else None,
+                neighbours, theta if band else None, tuple(nb.name for nb in band),
             )  # fmt: skip
             if fix is not None:
                 control, rollout, d_dyn, corrected = *fix, True
@@ -586,11 +611,12 @@ def dwa_step(
         collision_probability=p_coll,
         weights=weights,
         d_safe_dynamic=d_dyn,
+        band=tuple(nb.name for nb in band),
     )
 
 
 def _speed_correction(
-    env, t, state, limits, control, p, hazards, cfg, safety, dt, neighbours, theta
+    env, t, state, limits, control, p, hazards, cfg, safety, dt, neighbours, theta, banded=()
 ):
     """§4.3: v_new = v_prev · max(0, 1 − d / ‖p̂_obs − p_AUV‖), d = v_prev·t_resp + δ_min,
     with p̂_obs the predicted centre of the obstacle most likely to conflict (at the step
@@ -600,7 +626,8 @@ def _speed_correction(
     would not slow the vehicle or its rollout is not admissible.
 
     ``p`` (T_p, N) are the conflict probabilities of that course's rollout; ``theta``
-    the cooperative window's θ_safe when a neighbour is in the trigger band (else None).
+    the cooperative window's θ_safe when a neighbour is in the trigger band (else None),
+    ``banded`` the names of the band's neighbours.
     """
     k, j = np.unravel_index(int(np.nanargmax(p)), p.shape)
     distance = float(_norm(hazards.positions[k, j] - state.position))
@@ -615,7 +642,7 @@ def _speed_correction(
     if slack.total[0] < 0.0:
         return None
     if theta is not None:
-        ok, _ = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta)
+        ok, _ = _cooperative_ok(state, r, neighbours, limits, cfg, safety, dt, theta, banded)
         if ok is not None and not ok[0]:
             return None
     return r.first[0].copy(), r.positions[0], float(slack.d_dyn[0])
@@ -656,4 +683,5 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
         cooperative=bool(band),
         weights=weights,
         d_safe_dynamic=float(slack.d_dyn[best]),
+        band=tuple(nb.name for nb in band),
     )

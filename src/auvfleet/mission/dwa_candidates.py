@@ -79,6 +79,7 @@ def step_targets(
     yaw_step: float,
     cruise_speed: float,
     v_ref: float,
+    speed_now: float | None = None,
 ) -> np.ndarray:
     """The targets (C, 3) of one DWA decision, read-only and shared between steps.
 
@@ -94,17 +95,25 @@ def step_targets(
         Spacing of ω [rad/s].
     cruise_speed, v_ref : float
         The cruise speed and the reference speed of the energy term [m/s].
+    speed_now : float, optional
+        The vehicle's speed now [m/s]: holding it is a candidate too (to 0.05 m/s).
 
     Notes
     -----
     The cruise speed, the reference speed (to 0.05 m/s) and straight ahead are always
     candidates: without the reference speed, a vehicle at rest 2.7 m from its last goal
     had only 0 and 1 m/s below cruise, the one short of the goal and the other past it,
-    and stayed at rest.
+    and stayed at rest. Holding the speed is a candidate because the grid's speeds are
+    0.5 m/s apart and each step changes the speed by a_max·Δt = 0.25 m/s towards the
+    target: a vehicle that had to stay above 1.5 m/s (giving way to a neighbour behind it)
+    could only go up to 2.0 or down towards 1.5, and alternated 1.75 / 2.0 m/s every step
+    (issue 14).
     """
     speeds = (float(cruise_speed),)
     if v_ref < cruise_speed - 0.5 * _SPEED_STEP:
         speeds += (round(v_ref / _SPEED_STEP) * _SPEED_STEP,)
+    if speed_now is not None:
+        speeds += (round(speed_now / _SPEED_STEP) * _SPEED_STEP,)
     return _cached_targets(
         tuple(lo.tolist()),
         tuple(hi.tolist()),

@@ -112,8 +112,8 @@ class AUVState:
         The channel-score weights its next re-plan uses (adapted after each re-plan).
     handled_conflicts : set of str
         Obstacles whose predicted conflict with the route was already re-planned for.
-    cooperating : bool
-        A neighbour was in the cooperative trigger band at the last decision.
+    band : tuple of str
+        The neighbours in its cooperative trigger band at the last decision.
     density_ratio : float
         Local obstacle density over ρ_max, refreshed every few steps (NaN before).
     d_safe_dynamic : float
@@ -142,7 +142,7 @@ class AUVState:
     replans: int = 0
     channel_weights: tuple[float, ...] = DEFAULT_WEIGHTS
     handled_conflicts: set[str] = field(default_factory=set)
-    cooperating: bool = False
+    band: tuple[str, ...] = ()
     density_ratio: float = np.nan
 
     @property
@@ -401,6 +401,7 @@ class FleetSimulation:
                 progress=auv.progress_arc / max(route.length, 1e-9),
                 density_ratio=min(max(auv.density_ratio, 0.0), 1.0),
                 beyond=None if waiting else route.next_goal,
+                banded=auv.band,
             )
             if decision.recovery:
                 self.metrics.recoveries[m] += 1
@@ -409,9 +410,9 @@ class FleetSimulation:
                 self.metrics.speed_corrections[m] += 1
                 detail = f"p={decision.collision_probability:.2f}"
                 self.metrics.log(self.t, m, "speed_correction", detail)
-            if decision.cooperative and not auv.cooperating:
+            if decision.cooperative and not auv.band:
                 self.metrics.log(self.t, m, "cooperation")
-            auv.cooperating = decision.cooperative
+            auv.band = decision.band
             controls[m] = decision.control
             intents[m] = decision.rollout
             auv.d_safe_dynamic = decision.d_safe_dynamic
