@@ -70,6 +70,32 @@ def _window_oracle(state, first, neighbour, limits, theta_safe):
     return ok, closing, angle, max_closing
 
 
+def _held_oracle(r, neighbour, limits, theta_safe):
+    """Per candidate, whether the window holds at the end of its rollout, where its target
+    is held: the velocity of its last control at its last heading, against the
+    neighbour's announced position and velocity (its intent's last step) there."""
+    u, heading = r.controls[:, -1], r.headings[:, -1]
+    v = np.stack([u[:, 0] * np.cos(heading), u[:, 0] * np.sin(heading), u[:, 2]], axis=1)
+    steps = r.positions.shape[1]
+    there = neighbour.intent[steps - 1]
+    velocity = (there - neighbour.intent[steps - 2]) / DT
+    line_of_sight = there - r.positions[:, -1]
+    line_of_sight /= np.linalg.norm(line_of_sight, axis=1, keepdims=True)
+    closing = np.sum((v - velocity) * line_of_sight, axis=1)
+    speeds = np.linalg.norm(v, axis=1) * np.linalg.norm(velocity)
+    cos = np.divide(v @ velocity, speeds, out=np.zeros_like(speeds), where=speeds > 0)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0))
+    max_closing = limits.max_accel * SAFETY.t_resp / DT
+    return (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
+
+
+def _yielding_choices(admissible, keeps, held):
+    """What the DWA chooses among: the window now and at the target held; failing that,
+    now only."""
+    both = admissible & keeps & held
+    return both if both.any() else admissible & keeps
+
+
 def _polar(distance, bearing_deg):
     b = math.radians(bearing_deg)
     return np.array([distance * math.cos(b), distance * math.sin(b), 0.0])
@@ -156,13 +182,44 @@ def test_the_cooperative_window_binds_a_vehicle_yielding_in_the_band(open_scene,
         assert np.any(admissible & ~slow & (closing < 1.25 * max_closing))  # rejected
     assert np.any(admissible & keeps) and np.any(admissible & ~keeps)
 
+    held = _held_oracle(r, nb, limits, cfg.theta_safe)
     decision = _decide(env, state, limits, hazards, [nb], cfg)
     assert decision.cooperative and not decision.cooperation_relaxed and not decision.recovery
-    assert decision.admissible == int(np.sum(admissible & keeps))
+    assert decision.admissible == int(np.sum(_yielding_choices(admissible, keeps, held)))
     chosen, *_ = _window_oracle(state, decision.control[None], nb, limits, cfg.theta_safe)
     assert chosen[0]
     kept = np.linalg.norm(decision.rollout - intent, axis=-1).min()
     assert kept >= min(SAFETY.d_safe + cfg.auv_margin, np.linalg.norm(offset))
+
+
+def test_a_vehicle_ahead_of_a_faster_neighbour_keeps_the_window_where_its_target_is_held(
+    open_scene,
+):
+    """At 2.0 m/s, 8 m ahead of a neighbour with priority coming up at 1.7 m/s: slowing
+    towards cruise (1.5) keeps the window for its first step (1.75 m/s) but not once at
+    cruise. The DWA took such candidates and sped up again at the next step (the default
+    mission's auv-1, 1.75 / 2.0 m/s every step); they are out while a candidate keeps the
+    window at its target too."""
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = _state(speed=2.0)
+    behind, velocity = _polar(8.0, 180.0), _polar(1.7, 0.0)
+    intent = START + behind + velocity * DT * np.arange(1, cfg.horizon + 1)[:, None]
+    nb = dwa.Neighbour("b", START + behind, velocity, intent, holds=True)
+    hazards = dwa.Hazards.none(cfg.horizon)
+    r, admissible = _candidates(env, state, limits, hazards, [nb], cfg)
+    keeps = _window_oracle(state, r.first, nb, limits, cfg.theta_safe)[0]
+    held = _held_oracle(r, nb, limits, cfg.theta_safe)
+    slowing = r.targets[:, 0] < 1.7
+    assert np.any(admissible & keeps & ~held & slowing)  # now yes, at the target no
+    assert not np.any(admissible & keeps & held & slowing & (np.abs(r.targets[:, 1]) < 1e-9))
+    decision = _decide(env, state, limits, hazards, [nb], cfg)
+    assert decision.cooperative and not decision.cooperation_relaxed
+    assert decision.admissible == int(np.sum(admissible & keeps & held))
+    chosen = int(np.argmin(np.abs(r.positions - decision.rollout).max(axis=(1, 2))))
+    np.testing.assert_allclose(r.positions[chosen], decision.rollout)
+    assert admissible[chosen] and keeps[chosen] and held[chosen]
 
 
 def test_a_neighbour_at_the_same_point_leaves_the_window_open(open_scene):
@@ -208,7 +265,8 @@ def test_the_trigger_band_is_a_moving_neighbour_with_priority_within_two_d_safe(
     assert decision.cooperative == in_band
     expected = admissible
     if in_band:
-        expected = admissible & _window_oracle(state, r.first, nb, limits, cfg.theta_safe)[0]
+        keeps = _window_oracle(state, r.first, nb, limits, cfg.theta_safe)[0]
+        expected = _yielding_choices(admissible, keeps, _held_oracle(r, nb, limits, cfg.theta_safe))
         assert expected.sum() < admissible.sum()  # the window rejects some here
     assert decision.admissible == int(expected.sum())
 

@@ -342,11 +342,24 @@ def _band(state, neighbours, cfg, safety, banded=()) -> list[Neighbour]:
     ]
 
 
+def _window(vi, rel, nb_velocity, theta_safe: float, max_closing: float) -> np.ndarray:
+    """§5.4's window for velocities ``vi`` (C, 3) against a neighbour at ``rel`` (3,) or
+    (C, 3) from the vehicle moving at ``nb_velocity`` (3,): not converging, or converging
+    slowly at an angle of at least θ_safe."""
+    dist = np.maximum(_norm(rel), 1e-9)
+    closing = np.einsum("...i,...i->...", vi - nb_velocity, rel) / dist  # > 0: converging
+    nv = np.linalg.norm(nb_velocity)
+    cosang = (vi @ nb_velocity) / np.maximum(_norm(vi) * nv, 1e-9)
+    angle = np.arccos(np.clip(cosang, -1.0, 1.0))
+    return (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
+
+
 def _cooperative_ok(
     state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe, banded=()
 ):
-    """Cooperative window of §5.4 for the yielding vehicle; None when no neighbour is in
-    the trigger band (:func:`_band`; or none holds)."""
+    """Cooperative window of §5.4 for the yielding vehicle, on the control each candidate
+    applies now; None when no neighbour is in the trigger band (:func:`_band`; or none
+    holds)."""
     band = _band(state, neighbours, cfg, safety, banded)
     if not band:
         return None, band
@@ -356,14 +369,30 @@ def _cooperative_ok(
     vi = np.stack([u[:, 0] * np.cos(heading_mid), u[:, 0] * np.sin(heading_mid), u[:, 2]], axis=1)
     max_closing = limits.max_accel * safety.t_resp / dt
     for nb in band:
-        rel = nb.position - state.position
-        dist = max(float(np.linalg.norm(rel)), 1e-9)
-        closing = (vi - nb.velocity) @ (rel / dist)  # > 0: converging
-        nv = np.linalg.norm(nb.velocity)
-        cosang = (vi @ nb.velocity) / np.maximum(_norm(vi) * nv, 1e-9)
-        angle = np.arccos(np.clip(cosang, -1.0, 1.0))
-        ok &= (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
+        ok &= _window(vi, nb.position - state.position, nb.velocity, theta_safe, max_closing)
     return ok, band
+
+
+def _held_window_ok(r: _Rollouts, band, limits, safety, dt, theta_safe) -> np.ndarray:
+    """The cooperative window at the end of each rollout, where the candidate's target is
+    held: its velocity there against each band neighbour's announced position and
+    velocity at that step.
+
+    A candidate that keeps the window now but not once at its target (slowing towards
+    cruise ahead of a faster neighbour) promises a course the vehicle cannot keep: it
+    took it, and sped up again at the next step.
+    """
+    u = r.controls[:, -1]
+    h = r.headings[:, -1]
+    vi = np.stack([u[:, 0] * np.cos(h), u[:, 0] * np.sin(h), u[:, 2]], axis=1)
+    max_closing = limits.max_accel * safety.t_resp / dt
+    ok = np.ones(u.shape[0], dtype=bool)
+    T = r.positions.shape[1]
+    for nb in band:
+        intent = nb.intent[:T]
+        v_nb = (intent[-1] - intent[-2]) / dt if len(intent) > 1 else nb.velocity
+        ok &= _window(vi, intent[-1] - r.positions[:, -1], v_nb, theta_safe, max_closing)
+    return ok
 
 
 #: How far past a goal the vehicle passes the heading term steers, as a share of the
@@ -499,12 +528,19 @@ def dwa_step(
     clear = np.minimum(slack.static, slack.auv) >= 0.0
     relaxed = False
     if coop is not None:
-        if np.any(admissible & coop):
-            admissible &= coop
+        # The window now and where the target is held; failing that, now only; failing
+        # that, relaxed (the hard constraints still hold).
+        held = coop & _held_window_ok(r, band, limits, safety, dt, theta)
+        for mask in (held, coop):
+            if np.any(admissible & mask):
+                admissible &= mask
+                break
         else:
             relaxed = True
-        if np.any(clear & coop):
-            clear &= coop
+        for mask in (held, coop):
+            if np.any(clear & mask):
+                clear &= mask
+                break
     weights = cost_weights(progress, cfg.weight_rates, cfg.progress_scale)
     n_adm = int(admissible.sum())
     if n_adm == 0:
