@@ -82,7 +82,8 @@ def test_speed_is_steady_ahead_of_a_faster_auv_it_gives_way_to(follower_speed):
     (admissible), then towards 1.5 (admissible for one step at 1.75's distance), then back
     (61 changes of speed in 73 steps). At 1.8 m/s: the vehicle that had pulled away to the
     band's edge (2·d_safe) slowed to cruise outside it and sped up inside it (65 changes);
-    the band now has a hysteresis."""
+    the band now has a hysteresis. (The window kept where the target is held, the third
+    cause, has its test in test_dwa_admissibility.py.)"""
     lead = auv("lead", (30.0, 40.0, 25.0), (110.0, 40.0, 25.0))
     follower = auv("follower", (21.0, 40.0, 25.0), (104.0, 44.0, 25.0))
     follower += f"speed = {follower_speed}\n"
@@ -96,8 +97,8 @@ def test_speed_is_steady_ahead_of_a_faster_auv_it_gives_way_to(follower_speed):
     far = np.linalg.norm(result.trace.positions[active, 0] - scenario.auvs[0].goal, axis=1)
     under_way = v[8:][far[8:] > 2.0 * scenario.mission.segment_spacing]
     # Before: 55–61 changes of speed in these ~55 steps, nearly all of them undone at the
-    # next step. Now a few steps up and down as the faster AUV closes in and falls back;
-    # the follower's own speed wavers, and at 1.8 m/s the least admissible speed sits
-    # between the candidates' 1.75 and 2.0: two changes are undone within a second.
-    assert int((np.abs(np.diff(under_way)) > 1e-9).sum()) <= 8
-    assert _reversals(under_way) <= 2
+    # next step. Now two: the follower's own speed wavers (it keeps its distance too), and
+    # at 1.8 m/s the least speed that keeps the window can sit between the candidates'
+    # 1.75 and 2.0, which it steps over and back once.
+    assert int((np.abs(np.diff(under_way)) > 1e-9).sum()) <= 4
+    assert _reversals(under_way) <= 1
