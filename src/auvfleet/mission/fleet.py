@@ -10,7 +10,8 @@ where the timing needs adjusting, and puts segmentation points on them, the loca
 1. **sense** — the active AUVs observe the moving obstacles in range, pooled by the fleet,
    and the obstacles are predicted over the DWA's horizon (:mod:`auvfleet.mission.tracking`);
 2. **decide** — the AUVs choose their controls in priority order, more remaining route
-   first (it keeps course), ties by fleet order, each with the improved DWA, seeing the
+   first (it keeps course), ties by fleet order, two swapping only when the one behind has
+   ``PRIORITY_HYSTERESIS`` metres more route left, each with the improved DWA, seeing the
    fresh intents of those before it (to which it yields) and the previous intents of
    those after it; an AUV waiting for its departure keeps station unless it must give way;
 3. **act** — all move in the true current, and the obstacles step on;
@@ -60,6 +61,10 @@ _MOTION, _SENSING, _REPLAN = range(3)
 # Steps between updates of the local obstacle density at each AUV (it changes slowly and
 # costs a disc integral).
 _DENSITY_EVERY = 8
+# Two AUVs swap priority only when the one behind in the order has this much more route
+# left [m]: with none, two AUVs with nearly equal routes left swapped every step, each
+# yielding to the other in turn, and their speeds alternated 1.25 / 1.5 m/s.
+PRIORITY_HYSTERESIS = 2.0
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
@@ -321,6 +326,7 @@ class FleetSimulation:
         self.recorder = TraceRecorder()
         self.t = 0.0
         self.steps = 0
+        self._priority: list[int] = []
         self._depart()
         self._record()
 
@@ -347,8 +353,7 @@ class FleetSimulation:
             self._tracker.predict(self.obstacles) if len(dyn) else Hazards.none(self.config.horizon)
         )
         # Decide in priority order (more route ahead first), then act: all move at once.
-        remaining = np.array([a.remaining for a in self.auvs])
-        order = sorted(np.flatnonzero(active), key=lambda m: (-remaining[m], m))
+        order = self._priority_order(active)
         controls, intents, holding = self._decide(order, positions, hazards)
         self._move(order, controls, holding)
         for auv, intent in zip(self.auvs, intents, strict=True):
@@ -362,6 +367,25 @@ class FleetSimulation:
         self._depart()
         self._follow_and_replan(order)
         self._record()
+
+    def _priority_order(self, active: np.ndarray) -> list[int]:
+        """The AUVs under way in priority order: more route left first, ties by fleet
+        order — but two keep last step's order unless the one behind has more than
+        :data:`PRIORITY_HYSTERESIS` metres more route left."""
+        remaining = [a.remaining for a in self.auvs]
+        if not self._priority:  # the first step: the plain order
+            self._priority = sorted(range(self.fleet_size), key=lambda m: (-remaining[m], m))
+        order = [m for m in self._priority if active[m]]
+        swapped = True
+        while swapped:  # bubble passes: M ≤ a few tens, and the order changes rarely
+            swapped = False
+            for i in range(len(order) - 1):
+                a, b = order[i], order[i + 1]
+                if remaining[b] > remaining[a] + PRIORITY_HYSTERESIS:
+                    order[i], order[i + 1] = b, a
+                    swapped = True
+        self._priority = order + [m for m in self._priority if not active[m]]
+        return order
 
     def _decide(self, order, positions: np.ndarray, hazards: Hazards):
         """Each AUV's control (v, ω, w) and announced rollout, in priority ``order``;

@@ -25,7 +25,7 @@ from auvfleet.planning.channel_injection import (
     route_through_channels,
 )
 from auvfleet.planning.moving import PredictedObstacles
-from auvfleet.planning.plan import plan_fleet
+from auvfleet.planning.plan import PlanResult, judge_plan, plan_fleet
 from auvfleet.planning.problem import FleetPathProblem, problem_for_auvs
 from auvfleet.scenario.model import Scenario
 from auvfleet.validation import ObstacleTracks, validate_trajectories
@@ -67,6 +67,7 @@ def replan_remaining(
     iterations: int,
     forecast: PredictedObstacles | None = None,
     weights=DEFAULT_WEIGHTS,
+    route=None,
 ) -> Replan:
     """Plan AUV ``auv`` of ``scenario`` from ``position`` (3,) to its goal, alone.
 
@@ -77,6 +78,17 @@ def replan_remaining(
         against the static scene only.
     weights : sequence of 3 float
         Channel-score weights (w1, w2, w3) of the boundary injection.
+    route : array_like, shape (S, 3), optional
+        The rest of the route the AUV was following [m].
+
+    Notes
+    -----
+    The optimizer's plan is compared with two plain ones, judged the same way: straight
+    to the goal, and back onto the rest of ``route`` (its shape through the problem's
+    knots). The re-plan is the best of the three — feasible first, then the least
+    fitness. On a reduced budget over a short remaining route, the optimizer's swarm,
+    spread over the whole domain, returned paths 300–500 m long for 12–35 m to go in open
+    water (docs/decisions.md, "A re-plan no worse than the plain ways on").
     """
     name = scenario.auvs[auv].name
     start = np.asarray(position, dtype=np.float64).reshape(1, 3)
@@ -91,6 +103,19 @@ def replan_remaining(
         params={"particles": particles, "iterations": iterations},
         problem=problem,
     )
+    for x in _plain_candidates(problem, start[0], route):
+        plain = judge_plan(
+            scenario,
+            env,
+            problem,
+            x,
+            algorithm=result.algorithm,
+            seed=seed,
+            params=result.params,
+            optimization=result.optimization,
+        )
+        if _rank(plain) < _rank(result):
+            result = plain
     path = result.paths[0]
     conflicts = 0
     if forecast is not None and forecast.radii.size:
@@ -104,6 +129,30 @@ def replan_remaining(
         tuple(problem.channel_weights),
         problem,
     )
+
+
+def _rank(plan: PlanResult) -> tuple[bool, float]:
+    """Feasible plans first, then the least total fitness."""
+    return (not plan.feasible, float(plan.metrics["total_fitness"]))
+
+
+def _plain_candidates(problem: FleetPathProblem, start: np.ndarray, route) -> list[np.ndarray]:
+    """Decision vectors of a one-AUV ``problem`` whose knots lie evenly along the straight
+    line to the goal and, when ``route`` (S, 3) is given, along the polyline from
+    ``start`` onto it (by arc length)."""
+    goal = np.asarray(problem.settings.goals[0], dtype=np.float64)
+    f = np.arange(1, problem.model.n_knots + 1) / (problem.model.n_knots + 1)
+    lines = [np.stack([start, goal])]
+    if route is not None and len(route) > 1:
+        lines.append(np.vstack([start[None], np.asarray(route, dtype=np.float64)]))
+    out = []
+    for line in lines:
+        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))]
+        if arc[-1] <= 0.0:
+            continue
+        knots = np.stack([np.interp(f * arc[-1], arc, line[:, k]) for k in range(3)], axis=1)
+        out.append(np.clip(knots.ravel(), problem.lower, problem.upper))
+    return out
 
 
 def predicted_conflicts(env, t, points, name: str, forecast: PredictedObstacles) -> int:

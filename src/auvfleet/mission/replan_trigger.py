@@ -7,7 +7,7 @@ strayed more than ``replan_deviation`` from its route, has made no progress alon
 ``stuck_time``, or — checked every few steps against the moving obstacles' forecast —
 its remaining route is predicted to meet an obstacle it has not re-planned for yet; at
 most ``max_replans`` times, and not within half a ``stuck_time`` of its last re-plan. The
-new route is adopted when the validator accepts it and, for a predicted conflict, when
+new route is adopted when the validator accepts it and, unless the AUV is stuck, when
 its detour is short; after each adopted re-plan the channel-score weights adapt
 (§3.1.3, :func:`auvfleet.mission.replan.adapt_replan_weights`).
 """
@@ -33,7 +33,8 @@ __all__ = ["ReplanTrigger"]
 
 # Steps between checks of each AUV's remaining route against the obstacles' forecast.
 _CONFLICT_EVERY = 10
-# Longest detour a re-plan for a predicted conflict may add, in units of d_safe.
+# Longest detour a re-plan for a predicted conflict or a deviation may add to the rest of
+# the route (and the way back to it), in units of d_safe.
 _DETOUR_LIMIT = 4.0
 
 
@@ -150,7 +151,7 @@ class ReplanTrigger:
         forecast,
     ) -> None:
         """Re-plan the rest of AUV ``m``'s route from where it is; adopt the new route
-        when the validator accepts it (and, for a predicted conflict, the detour is short)."""
+        when the validator accepts it (and, unless it is stuck, the detour is short)."""
         ms = self.scenario.mission
         metrics = self._metrics
         t = self._t
@@ -166,6 +167,7 @@ class ReplanTrigger:
             iterations=ms.replan_iterations,
             forecast=forecast,
             weights=auv.channel_weights,
+            route=auv.route.points[auv.route.arc >= auv.progress_arc],
         )
         why = (
             "stuck"
@@ -181,10 +183,11 @@ class ReplanTrigger:
                 why += f"; {new_route.predicted_conflicts} predicted conflicts"
             metrics.log(t, m, "replan_failed", why)
             return
-        longer = path_length(new_route.points) - auv.remaining
-        if conflict and longer > _DETOUR_LIMIT * self.scenario.safety.d_safe:
-            # A way round an obstacle that is still ahead is worth a detour of a few
-            # d_safe, not a new route: the local planner yields to it instead.
+        longer = path_length(new_route.points) - (auv.remaining + deviation)
+        if not stuck and longer > _DETOUR_LIMIT * self.scenario.safety.d_safe:
+            # A way round an obstacle that is still ahead, or back from a deviation, is
+            # worth a detour of a few d_safe, not a new route: the local planner yields to
+            # the obstacle, or steers back onto the route, instead.
             why += f"; {longer:.0f} m longer, kept the route"
             metrics.log(t, m, "replan_failed", why)
             return
