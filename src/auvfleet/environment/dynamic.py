@@ -151,19 +151,31 @@ class DynamicObstacles:
 
     def _clamp(self, p: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Keep the spheres in the box, below the surface and above the floor."""
-        r = self.radii[:, None]
-        lo = self.bounds[:, 0] + r
-        hi = self.bounds[:, 1] - r
-        lo = np.broadcast_to(lo, p.shape).copy()
-        lo[:, 2] = np.maximum(
-            lo[:, 2], self.floor(p[:, :2]) + self.radii + self.model.terrain_margin
-        )
-        below = p < lo
-        above = p > hi
-        p = np.where(below, lo, np.where(above, hi, p))
+        kept = self.keep_inside(p)
+        below, above = kept > p, kept < p
         # A clamped coordinate loses the velocity component that drove it out.
         v = np.where((below & (v < 0)) | (above & (v > 0)), 0.0, v)
-        return p, v
+        return kept, v
+
+    def keep_inside(self, centres) -> np.ndarray:
+        """Centres (..., N, 3) [m] moved to where the model keeps the spheres: inside the
+        box by a radius, below the surface, and z ≥ floor(x, y) + R + Δh_safe. NaN centres
+        (unobserved) stay NaN.
+
+        The simulator applies it at every step, and the mission's forecasts too: an
+        obstacle that meets rising ground slides up it (in a canyon scene at ~4 m/s, its
+        velocity's z still 0), which a forecast without the floor did not foresee.
+        """
+        p = np.asarray(centres, dtype=np.float64)
+        r = self.radii[:, None]
+        lo = np.broadcast_to(self.bounds[:, 0] + r, p.shape).copy()
+        hi = np.broadcast_to(self.bounds[:, 1] - r, p.shape)
+        finite = np.isfinite(p[..., 0])
+        ground = np.full(p.shape[:-1], -np.inf)
+        if finite.any():
+            ground[finite] = self.floor(p[finite][:, :2])
+        lo[..., 2] = np.maximum(lo[..., 2], ground + self.radii + self.model.terrain_margin)
+        return np.where(p < lo, lo, np.where(p > hi, hi, p))
 
     def simulate(self, duration: float, dt: float, rng: np.random.Generator) -> ObstacleTrack:
         """Step from the initial state for ``duration`` [s] at ``dt`` [s]."""

@@ -13,6 +13,7 @@ applied in between), blended with the noise-free physics prior.
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -179,7 +180,7 @@ class ObstacleTracker:
             # statsmodels' fits on short noisy windows divide by zero in their diagnostics
             # (numerical, not a failure: failed fits are caught and counted).
             warnings.simplefilter("ignore", RuntimeWarning)
-            return predict_obstacles(
+            pred = predict_obstacles(
                 hp,
                 hv,
                 self.dt,
@@ -191,3 +192,6 @@ class ObstacleTracker:
                 joint_key="obstacles",
                 max_gap=self.memory_steps,
             )
+        # Where the obstacle model keeps the spheres (above the floor, in the box): the
+        # blend knows the model's pull and damping, not its clamps.
+        return replace(pred, positions=self.obstacles.keep_inside(pred.positions))

@@ -120,9 +120,10 @@ def physics_rollout(
 
     Notes
     -----
-    The terrain, surface and box clamps of :class:`DynamicObstacles` are not applied: the
-    prior is a forecast, and an obstacle steering for a waypoint in open water rarely
-    meets them within a horizon of a few seconds.
+    The terrain, surface and box clamps of :class:`DynamicObstacles` are not applied
+    here: :class:`~auvfleet.mission.tracking.ObstacleTracker` applies them to the blended
+    forecast (:meth:`DynamicObstacles.keep_inside`), which an obstacle sliding up rising
+    ground needs.
     """
     p = np.asarray(positions, dtype=np.float64).reshape(-1, 3).copy()
     v = np.asarray(velocities, dtype=np.float64).reshape(-1, 3).copy()
