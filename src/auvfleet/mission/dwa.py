@@ -94,8 +94,8 @@ class DWAConfig:
         Kept above the vehicle's altitude floor (``VehicleLimits.altitude_floor``) [m].
     band_hysteresis : float
         A neighbour enters the cooperative trigger band within 2·d_safe and leaves it
-        beyond 2·d_safe plus this distance [m] (docs/decisions.md, "The cooperative
-        band's hysteresis").
+        beyond 2·d_safe plus this distance [m] (docs/decisions.md, "Giving way to a
+        faster vehicle behind").
     """
 
     samples: int = 50

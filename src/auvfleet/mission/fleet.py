@@ -151,6 +151,11 @@ class AUVState:
     density_ratio: float = np.nan
 
     @property
+    def cooperating(self) -> bool:
+        """A neighbour was in the cooperative trigger band at the last decision."""
+        return bool(self.band)
+
+    @property
     def position(self) -> np.ndarray:
         """(3,) position [m]."""
         return self.vehicle.position
