@@ -23,8 +23,9 @@ Admissibility (hard, never traded against cost), for every rollout step:
   not less than now.
 
 The cooperative window (§5.4) is a further constraint for the yielding vehicle while a
-neighbour is in the trigger band d_safe < d < 2·d_safe; it is dropped (and reported) only
-when it would leave no admissible candidate.
+neighbour is in the trigger band d_safe < d < 2·d_safe
+(:mod:`auvfleet.mission.cooperation`); it is dropped (and reported) only when it would
+leave no admissible candidate.
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from auvfleet.mission._kernels import best_candidate, rollout_kernel, static_at
+from auvfleet.mission._vectors import norm as _norm
+from auvfleet.mission.cooperation import Neighbour, trigger_band, window_held, window_now
 from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls, step_targets
 from auvfleet.mission.prediction import collision_probability
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
@@ -164,24 +167,6 @@ class Hazards:
         return cls(np.zeros((horizon, 0, 3)), np.zeros((horizon, 0)), np.zeros(0), np.zeros((0, 3)))
 
 
-@dataclass(frozen=True)
-class Neighbour:
-    """What a neighbour within d_com shares: its position, velocity and intended rollout.
-
-    ``holds`` is True when the neighbour has priority: this vehicle yields to it.
-    ``parked`` is True for a neighbour that has arrived and holds its goal: it is kept
-    clear of like a static obstacle (hard distance, obstacle cost), not negotiated with
-    through the cooperative window of §5.4, which is for two vehicles under way.
-    """
-
-    name: str
-    position: np.ndarray  # (3,)
-    velocity: np.ndarray  # (3,) over ground
-    intent: np.ndarray  # (T_p, 3)
-    holds: bool
-    parked: bool = False
-
-
 @dataclass
 class Decision:
     """The outcome of one DWA step."""
@@ -198,11 +183,6 @@ class Decision:
     weights: np.ndarray = field(default_factory=lambda: np.zeros(4))
     d_safe_dynamic: float = 0.0
     band: tuple[str, ...] = ()  # the neighbours in the cooperative trigger band
-
-
-def _norm(a: np.ndarray) -> np.ndarray:
-    """Euclidean norm over the last axis (np.linalg.norm costs more on small arrays)."""
-    return np.sqrt(np.einsum("...i,...i->...", a, a))
 
 
 def cost_weights(progress: float, rates: Sequence[float], scale: float) -> np.ndarray:
@@ -326,73 +306,27 @@ def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, 
     return _Slack(static, dynamic, auv, d_min, d_dyn)
 
 
-def _band(state, neighbours, cfg, safety, banded=()) -> list[Neighbour]:
-    """The neighbours of the cooperative trigger band (§5.4): those under way that have
-    priority, within 2·d_safe — or, already in it at the last decision (``banded``: their
-    names), within 2·d_safe + ``cfg.band_hysteresis``. With one edge, a vehicle ahead of a
-    faster one it yielded to sped up inside the band and slowed down outside it, every
-    other step."""
-    return [
-        nb
-        for nb in neighbours
-        if nb.holds
-        and not nb.parked
-        and np.linalg.norm(nb.position - state.position)
-        < 2.0 * safety.d_safe + (cfg.band_hysteresis if nb.name in banded else 0.0)
-    ]
-
-
-def _window(vi, rel, nb_velocity, theta_safe: float, max_closing: float) -> np.ndarray:
-    """§5.4's window for velocities ``vi`` (C, 3) against a neighbour at ``rel`` (3,) or
-    (C, 3) from the vehicle moving at ``nb_velocity`` (3,): not converging, or converging
-    slowly at an angle of at least θ_safe."""
-    dist = np.maximum(_norm(rel), 1e-9)
-    closing = np.einsum("...i,...i->...", vi - nb_velocity, rel) / dist  # > 0: converging
-    nv = np.linalg.norm(nb_velocity)
-    cosang = (vi @ nb_velocity) / np.maximum(_norm(vi) * nv, 1e-9)
-    angle = np.arccos(np.clip(cosang, -1.0, 1.0))
-    return (closing <= 0.0) | ((closing <= max_closing) & (angle >= theta_safe))
-
-
 def _cooperative_ok(
     state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe, banded=()
 ):
     """Cooperative window of §5.4 for the yielding vehicle, on the control each candidate
-    applies now; None when no neighbour is in the trigger band (:func:`_band`; or none
-    holds)."""
-    band = _band(state, neighbours, cfg, safety, banded)
+    applies now; None when no neighbour is in the trigger band
+    (:func:`~auvfleet.mission.cooperation.trigger_band`; or none holds)."""
+    band = trigger_band(state.position, neighbours, safety.d_safe, cfg.band_hysteresis, banded)
     if not band:
         return None, band
-    u = r.first
-    ok = np.ones(u.shape[0], dtype=bool)
-    heading_mid = state.heading + 0.5 * u[:, 1] * dt
-    vi = np.stack([u[:, 0] * np.cos(heading_mid), u[:, 0] * np.sin(heading_mid), u[:, 2]], axis=1)
     max_closing = limits.max_accel * safety.t_resp / dt
-    for nb in band:
-        ok &= _window(vi, nb.position - state.position, nb.velocity, theta_safe, max_closing)
+    ok = window_now(state.heading, r.first, band, state.position, dt, theta_safe, max_closing)
     return ok, band
 
 
 def _held_window_ok(r: _Rollouts, band, limits, safety, dt, theta_safe) -> np.ndarray:
-    """The cooperative window at the end of each rollout, where the candidate's target is
-    held: its velocity there against each band neighbour's announced position and
-    velocity at that step.
-
-    A candidate that keeps the window now but not once at its target (slowing towards
-    cruise ahead of a faster neighbour) promises a course the vehicle cannot keep: it
-    took it, and sped up again at the next step.
-    """
-    u = r.controls[:, -1]
-    h = r.headings[:, -1]
-    vi = np.stack([u[:, 0] * np.cos(h), u[:, 0] * np.sin(h), u[:, 2]], axis=1)
+    """The cooperative window where each rollout's target is held
+    (:func:`~auvfleet.mission.cooperation.window_held`)."""
     max_closing = limits.max_accel * safety.t_resp / dt
-    ok = np.ones(u.shape[0], dtype=bool)
-    T = r.positions.shape[1]
-    for nb in band:
-        intent = nb.intent[:T]
-        v_nb = (intent[-1] - intent[-2]) / dt if len(intent) > 1 else nb.velocity
-        ok &= _window(vi, intent[-1] - r.positions[:, -1], v_nb, theta_safe, max_closing)
-    return ok
+    return window_held(
+        r.controls[:, -1], r.headings[:, -1], r.positions, band, dt, theta_safe, max_closing
+    )
 
 
 #: How far past a goal the vehicle passes the heading term steers, as a share of the

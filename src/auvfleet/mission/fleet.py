@@ -40,7 +40,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from auvfleet.mission.dwa import DWAConfig, Hazards, Neighbour, Safety, dwa_step
+from auvfleet.mission.cooperation import Neighbour
+from auvfleet.mission.dwa import DWAConfig, Hazards, Safety, dwa_step
 from auvfleet.mission.metrics import MissionMetrics, collisions_found, deviation_markers
 from auvfleet.mission.replan_trigger import ReplanTrigger
 from auvfleet.mission.result import MissionResult
