@@ -20,24 +20,20 @@ import time
 import warnings
 from collections import Counter
 
-import numpy as np
-
 from auvfleet.environment.build import build_loaded
+from auvfleet.mission.metrics import speed_changes
 from auvfleet.mission.simulate import run_mission
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
 
 
-def speed_changes(trace) -> tuple[int, int]:
+def fleet_speed_changes(trace) -> tuple[int, int]:
     """(changes of speed, changes undone within two steps) over the fleet's AUVs under way,
-    after their first 8 steps."""
-    changes = undone = 0
-    for m in range(trace.speeds.shape[1]):
-        dv = np.diff(trace.speeds[trace.active[:, m], m][8:])
-        steps = np.flatnonzero(np.abs(dv) > 1e-9)
-        changes += steps.size
-        undone += int(np.sum((np.diff(steps) <= 2) & (np.diff(np.sign(dv[steps])) != 0)))
-    return changes, undone
+    after their first 8 steps (:func:`auvfleet.mission.metrics.speed_changes`)."""
+    counts = [
+        speed_changes(trace.speeds[trace.active[:, m], m][8:]) for m in range(trace.speeds.shape[1])
+    ]
+    return sum(c for c, _ in counts), sum(u for _, u in counts)
 
 
 def main() -> None:
@@ -81,7 +77,7 @@ def main() -> None:
             min_sep = min(min_sep, m["min_separation"])
             for key in ("replans", "predicted_replans", "speed_corrections", "weight_adaptations"):
                 acts[key] += m[key]
-            changes, undone = speed_changes(r.trace)
+            changes, undone = fleet_speed_changes(r.trace)
             acts["speed_changes"] += changes
             acts["undone"] += undone
             print(

@@ -8,6 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from auvfleet.mission.metrics import speed_changes
 from auvfleet.mission.simulate import run_mission
 from test_mission import PlannedPath, auv, build, open_water, straight_plan
 
@@ -64,11 +65,14 @@ def test_speed_holds_on_a_steep_climb_past_every_local_goal():
     assert result.metrics["max_deviation"] < 4.0
 
 
-def _reversals(v: np.ndarray, within: int = 2) -> int:
-    """Changes of speed undone (the other way) within ``within`` steps: chatter."""
-    dv = np.diff(v)
-    steps = np.flatnonzero(np.abs(dv) > 1e-9)
-    return int(np.sum((np.diff(steps) <= within) & (np.diff(np.sign(dv[steps])) != 0)))
+def test_speed_changes_counts_the_steps_and_those_undone_soon():
+    """Up, down at the next step (undone), down again two steps later (not undone: the
+    same way), up two steps after that (undone), then held: 4 changes, 2 undone within
+    two steps; with ``within=1`` only the first is undone."""
+    v = np.array([1.5, 1.5, 1.75, 1.5, 1.5, 1.25, 1.25, 1.5, 1.5, 1.5])
+    assert speed_changes(v) == (4, 2)
+    assert speed_changes(v, within=1) == (4, 1)
+    assert speed_changes(np.full(6, 1.5)) == (0, 0)
 
 
 @pytest.mark.parametrize("follower_speed", [1.6, 1.8])
@@ -100,5 +104,6 @@ def test_speed_is_steady_ahead_of_a_faster_auv_it_gives_way_to(follower_speed):
     # next step. Now two: the follower's own speed wavers (it keeps its distance too), and
     # at 1.8 m/s the least speed that keeps the window can sit between the candidates'
     # 1.75 and 2.0, which it steps over and back once.
-    assert int((np.abs(np.diff(under_way)) > 1e-9).sum()) <= 4
-    assert _reversals(under_way) <= 1
+    changes, undone = speed_changes(under_way)
+    assert changes <= 4
+    assert undone <= 1

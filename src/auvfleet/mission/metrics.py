@@ -17,9 +17,16 @@ from typing import Any
 
 import numpy as np
 
+from auvfleet._polyline import arc_length
 from auvfleet.mission.result import Collision
 
-__all__ = ["DEVIATION_MARKER_SPACING", "MissionMetrics", "collisions_found", "deviation_markers"]
+__all__ = [
+    "DEVIATION_MARKER_SPACING",
+    "MissionMetrics",
+    "collisions_found",
+    "deviation_markers",
+    "speed_changes",
+]
 
 #: Spacing of the deviation markers along an excursion from the global path [m].
 DEVIATION_MARKER_SPACING = 10.0
@@ -152,7 +159,7 @@ def deviation_markers(
     off = deviation > threshold
     if not off.any():
         return np.zeros((0, 3))
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    arc = arc_length(points)
     starts = off & ~np.concatenate([[False], off[:-1]])
     key = np.floor(arc / spacing)
     new_key = np.concatenate([[True], key[1:] != key[:-1]])
@@ -180,3 +187,25 @@ def _kind_partner(v) -> str:
     if v.kind == "outside_domain":
         return "domain"
     return str(getattr(v, "other", None) or getattr(v, "subject", None) or v.kind)
+
+
+def speed_changes(speeds: np.ndarray, within: int = 2) -> tuple[int, int]:
+    """How much one AUV's speed chatters.
+
+    Parameters
+    ----------
+    speeds : ndarray, shape (T,)
+        Its speed at each logged step [m/s] (``MissionTrace.speeds`` of the steps it was
+        under way).
+    within : int
+        A change undone — the other way — within this many steps counts as undone.
+
+    Returns
+    -------
+    changes, undone : int
+        Steps at which the speed changed, and changes undone within ``within`` steps.
+    """
+    dv = np.diff(np.asarray(speeds, dtype=np.float64))
+    steps = np.flatnonzero(np.abs(dv) > 1e-9)
+    undone = int(np.sum((np.diff(steps) <= within) & (np.diff(np.sign(dv[steps])) != 0)))
+    return int(steps.size), undone
