@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auvfleet._polyline import arc_length, points_at
 from auvfleet.planning.channel_injection import (
     DEFAULT_WEIGHTS,
     adapt_weights,
@@ -147,10 +148,10 @@ def _plain_candidates(problem: FleetPathProblem, start: np.ndarray, route) -> li
         lines.append(np.vstack([start[None], np.asarray(route, dtype=np.float64)]))
     out = []
     for line in lines:
-        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))]
+        arc = arc_length(line)
         if arc[-1] <= 0.0:
             continue
-        knots = np.stack([np.interp(f * arc[-1], arc, line[:, k]) for k in range(3)], axis=1)
+        knots = points_at(line, arc, f * arc[-1])
         out.append(np.clip(knots.ravel(), problem.lower, problem.upper))
     return out
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auvfleet._polyline import arc_length, points_at
 from auvfleet.mission.segmentation import segmentation_indices
 from auvfleet.scenario.model import Scenario
 
@@ -83,7 +84,7 @@ def reference_route(env, points, t, scenario: Scenario) -> Route:
         alpha=m.segment_alpha,
         density_max=scenario.density_max,
     )
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    arc = arc_length(points)
     return Route(np.asarray(points, np.float64), np.asarray(t, np.float64), idx, arc)
 
 
@@ -128,7 +129,7 @@ def route_conflict(route: Route, arc0: float, speed: float, forecast, within: fl
     """
     tau = forecast.times[forecast.times <= within]
     arc = np.minimum(arc0 + speed * tau, route.length)
-    pts = np.stack([np.interp(arc, route.arc, route.points[:, c]) for c in range(3)], -1)
+    pts = points_at(route.points, route.arc, arc)
     gap = forecast.gaps_each(pts, tau).min(axis=0)  # per obstacle
     j = int(np.argmin(gap)) if gap.size else -1
     if j < 0 or gap[j] >= 0.0:

@@ -68,6 +68,7 @@ from scipy import ndimage, sparse
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import Voronoi, cKDTree
 
+from auvfleet._polyline import arc_length, points_at
 from auvfleet.planning.spline import spline_basis
 
 __all__ = ["TerrainChannels", "TerrainRoutes", "route_knots", "terrain_routes"]
@@ -220,9 +221,9 @@ def _unclimbable_cells(route, floor, x, y, settings, m: int, z_top: float):
     exactly what makes the route unflyable.)"""
     if settings.climb_limit is None or not np.isfinite(settings.climb_ceiling[m]):
         return None
-    arc = _arc_length(route)
+    arc = arc_length(route)
     s = np.linspace(0.0, arc[-1], max(int(np.ceil(arc[-1] / (0.5 * min(_step(x), _step(y))))), 2))
-    pts = _points_at(route, arc, s)
+    pts = points_at(route, arc, s)
     iy, ix = _cell_of(pts, x, y)
     band = floor[iy, ix] + _band(settings, m)
     k = _horizontal_slope(float(settings.climb_ceiling[m]))
@@ -253,14 +254,14 @@ def route_knots(
     route = routes.routes[m]
     if route is None:
         return None
-    arc = _arc_length(route)
+    arc = arc_length(route)
     n = max(
         4 * (n_knots + 1), int(np.ceil(arc[-1] / (0.5 * min(_step(routes.x), _step(routes.y)))))
     )
     n = min(n, 4000)
     u = np.linspace(0.0, 1.0, n)
     at = u * arc[-1]
-    xy = _points_at(route, arc, at)
+    xy = points_at(route, arc, at)
     z0, z1 = settings.starts[m, 2], settings.goals[m, 2]
     high = np.full(n, z_top - _SURFACE_MARGIN)
     if settings.climb_limit is not None:
@@ -295,7 +296,7 @@ def _lowest_depth_profile(routes, settings, m: int, route, arc, at) -> NDArray:
     a steep coast starts rising early instead of jumping up at it."""
     cell = 0.5 * min(_step(routes.x), _step(routes.y))
     s = np.linspace(0.0, arc[-1], max(int(np.ceil(arc[-1] / cell)) + 1, 2))
-    pts = _points_at(route, arc, s)
+    pts = points_at(route, arc, s)
     band = routes.floor_at(pts) + _band(settings, m)
     if settings.climb_limit is None:
         return np.interp(at, s, band)
@@ -316,17 +317,6 @@ def _band(settings, m: int) -> float:
     """Height AUV ``m`` keeps above the floor: its band's lower edge, the planner's altitude
     margin and ``_SLACK`` [m]."""
     return float(settings.altitude_min[m]) + float(settings.altitude_margin) + _SLACK
-
-
-def _arc_length(route: NDArray) -> NDArray:
-    """(K,) distance [m] along the polyline ``route`` (K, 2) to each of its vertices."""
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
-
-
-def _points_at(route: NDArray, arc: NDArray, s: NDArray) -> NDArray:
-    """(n, 2) the points of ``route`` at distances ``s`` (n,) along it (``arc``: its
-    :func:`_arc_length`)."""
-    return np.stack([np.interp(s, arc, route[:, k]) for k in range(2)], axis=1)
 
 
 def _horizontal_slope(climb: float) -> float:

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from auvfleet._polyline import arc_length
 from auvfleet.environment.obstacles import StaticObstacles
 from auvfleet.environment.random_scenes.render import _v
 from auvfleet.environment.random_scenes.scales import _Scales
@@ -144,7 +145,7 @@ def _canyon_world(rng: np.random.Generator, s: _Scales, seed: int) -> _World | N
     # Starts and goals on the centreline, far apart along it: their chords cut the meanders.
     inside = np.all((line >= s.xy_margin) & (line <= L - s.xy_margin), axis=1)
     keep = line[inside]
-    arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(keep, axis=0), axis=1))]
+    arc = arc_length(keep)
 
     def propose(rng: np.random.Generator) -> Proposal | None:
         a, b = rng.uniform(0.0, arc[-1], 2)
