@@ -250,6 +250,8 @@ def test_plan_same_seed_same_plan(tmp_path, small_scenario_text, cli):
         (["--param", "bogus=1"], "--param bogus: unknown parameter 'bogus' for pso"),
         (["--param", "w=abc"], "--param w: parameter 'w': expected a number"),
         (["--param", "w"], "--param: expected KEY=VALUE"),
+        # A key of any characters (a line separator among them) is quoted, on one line.
+        (["--param", "pso.seeding\u00b9\u00ac\u2028x=1"], "--param: unknown parameter 'seeding"),
         (["--particles", "0"], "--particles"),
     ],
 )
@@ -263,6 +265,7 @@ def test_plan_bad_arguments_exit_2(tmp_path, args, message, small_scenario_text,
     assert res.returncode == 2
     assert message in res.stderr
     assert "Traceback" not in res.stderr
+    assert message in res.stderr.splitlines()[-1]  # one line (splitlines: U+2028 too)
     # Checked before anything is written: no output folder is left behind.
     assert not (tmp_path / "x").exists()
 

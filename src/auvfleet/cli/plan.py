@@ -124,6 +124,9 @@ def _name_param(message: str, algorithm: str, params: dict, scenario) -> str:
     return f"{where}: {rest}"
 
 
+_PLAIN_KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
 def _parse_params(algorithm: str, items: list[str]) -> dict:
     from auvfleet.planning.optimizers import parse_param
 
@@ -136,10 +139,14 @@ def _parse_params(algorithm: str, items: list[str]) -> dict:
         prefix, dot, rest = key.strip().partition(".")
         if dot and prefix.lower() == algorithm:
             key = rest
+        name = key.strip()
         try:
-            params[key.strip()] = parse_param(algorithm, key.strip(), value.strip())
+            params[name] = parse_param(algorithm, name, value.strip())
         except ValueError as exc:
-            raise UsageError(f"--param {key.strip()}: {exc}") from None
+            # A key that is not a plain name is shown by the message in quotes (repr), not
+            # raw: its characters can be anything, a line separator (U+2028) among them.
+            where = f"--param {name}" if _PLAIN_KEY.fullmatch(name) else "--param"
+            raise UsageError(f"{where}: {exc}") from None
     return params
 
 
