@@ -6,7 +6,7 @@ path length against OMPL's BIT* and RRT* planning it alone.
 Run:  python benchmarks/planning_campaign.py --scenes N [--seeds S] [--salish-seeds 10]
           [--workers 2] [--cache benchmarks/.campaign_cache] [--fresh-planners]
           [--ompl-time 5] [--algorithms imopso,pso,ga,gwo,woa,boa] [--budgets paper,4x]
-          [--out FILE]
+          [--ompl-fresh] [--export-ompl FILE] [--out FILE]
 Needs the bench extra (`pip install -e ".[bench]"`: the `ompl` wheel, 2.0 or later).
 
 Prints a Markdown report (and writes it to ``--out``): per planner and budget the share
@@ -57,6 +57,13 @@ Decisions:
   flag, old planner records are used and the report says how many there are. OMPL
   records are recomputed when their settings (time, clearance, climb, spacing, checks)
   change.
+- **Shipped references.** OMPL's records of the last full campaign ship in
+  ``benchmarks/data/ompl_references.json.gz`` (written by ``--export-ompl``): a record
+  missing from the cache is taken from there when its scene's files and its settings are
+  the same, so a campaign on a new machine spends its time on our planners (about half of
+  the two cores' 2 h otherwise) and compares them with the same references; the report
+  says how many came from there and when they were made. ``--ompl-fresh`` computes them on
+  this machine instead.
 - **Parallel.** ``--workers`` processes (spawned; default 2) run one record each at a
   time, longest kinds first; every record depends only on its own inputs, so the tables
   do not depend on the worker count (OMPL's time budget aside, see above). Each worker
@@ -70,6 +77,7 @@ from __future__ import annotations
 import argparse
 import collections
 import concurrent.futures as cf
+import gzip
 import hashlib
 import json
 import math
@@ -89,7 +97,7 @@ import numpy as np
 import auvfleet
 from auvfleet.environment.build import build_loaded
 from auvfleet.environment.random_scenes import KINDS, write_random_scenario
-from auvfleet.io.atomic import write_text_atomic
+from auvfleet.io.atomic import atomic_path, write_text_atomic
 from auvfleet.planning.optimizers import available, equal_budget_params
 from auvfleet.planning.plan import plan_fleet
 from auvfleet.scenario import load_scenario
@@ -101,6 +109,9 @@ GROUPS = (*KINDS, *BUILTINS)
 FOUR_X = 4
 BUDGETS = {"paper": "paper budget", "4x": f"{FOUR_X}× iterations"}
 DEFAULT_CACHE = Path(__file__).resolve().parent / ".campaign_cache"
+#: OMPL's reference paths of the last full campaign, shipped with the benchmark: a campaign
+#: on a new machine reuses those whose scene and settings match (``--ompl-fresh`` does not).
+SHIPPED_OMPL = Path(__file__).resolve().parent / "data" / "ompl_references.json.gz"
 
 
 @dataclass(frozen=True)
@@ -198,6 +209,25 @@ def planner_path(cache: Path, scene: Scene, algorithm: str, budget: str, seed: i
 
 def ompl_path(cache: Path, scene: Scene, auv: str) -> Path:
     return cache / "ompl" / scene.id / f"{auv}.json"
+
+
+def read_shipped(path: Path | None) -> dict[tuple[str, str], dict]:
+    """The OMPL records of a ``--export-ompl`` file, by (scene, AUV); {} if there is none."""
+    if path is None or not path.is_file():
+        return {}
+    with gzip.open(path, "rt", encoding="utf-8") as f:
+        records = json.load(f)
+    return {(r["scene"], r["auv"]): r for r in records}
+
+
+def export_ompl(path: Path, records: list[dict]) -> None:
+    """Write ``records`` (sorted by scene and AUV) as gzipped JSON, atomically; the gzip
+    header carries no time stamp, so the same records give the same bytes."""
+    records = sorted(records, key=lambda r: (r["scene"], r["auv"]))
+    data = json.dumps(records, separators=(",", ":")).encode("utf-8") + b"\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(gzip.compress(data, mtime=0))
 
 
 def ompl_settings(args) -> dict[str, Any]:
@@ -313,21 +343,36 @@ def _progress(record: dict) -> str:
 # --- the campaign -----------------------------------------------------------------------------
 
 
-def plan_work(args, scenes: list[Scene], cache: Path, fingerprint: str):
-    """Every record of the campaign: (path, job or None when the cached record stands)."""
+def _ompl_ok(rec: dict | None, scene: Scene, settings: dict) -> bool:
+    return (
+        rec is not None
+        and "error" not in rec
+        and rec.get("scene_digest") == scene.digest
+        and rec.get("settings") == settings
+    )
+
+
+def plan_work(args, scenes: list[Scene], cache: Path, fingerprint: str, shipped=None):
+    """Every record of the campaign: (path, job or None when the cached record stands).
+
+    An OMPL record missing from the cache is taken from ``shipped`` (:func:`read_shipped`)
+    when that one is of the same scene and settings, and written into the cache; returns
+    also how many were."""
     settings = ompl_settings(args)
+    shipped = shipped or {}
     ompl, planner = [], []
+    n_shipped = 0
     for scene in scenes:
         sd = asdict(scene)
         for auv in scene.auvs:
             path = ompl_path(cache, scene, auv)
             rec = _read(path)
-            ok = (
-                rec is not None
-                and "error" not in rec
-                and rec.get("scene_digest") == scene.digest
-                and rec.get("settings") == settings
-            )
+            ok = _ompl_ok(rec, scene, settings)
+            if not ok and _ompl_ok(shipped.get((scene.id, auv)), scene, settings):
+                path.parent.mkdir(parents=True, exist_ok=True)
+                write_text_atomic(path, json.dumps(shipped[(scene.id, auv)], indent=1) + "\n")
+                ok = True
+                n_shipped += 1
             job = {"type": "ompl", "scene": sd, "auv": auv, "settings": settings}
             ompl.append((path, None if ok else job | {"path": str(path)}))
         for algorithm in args.algorithms:
@@ -351,7 +396,7 @@ def plan_work(args, scenes: list[Scene], cache: Path, fingerprint: str):
                         "path": str(path),
                     }
                     planner.append((path, None if ok else job))
-    return ompl, planner
+    return ompl, planner, n_shipped
 
 
 def run_all(jobs: list[dict], workers: int) -> None:
@@ -666,6 +711,13 @@ def _cost(args, scenes, ompl_recs, planner_recs, run_info) -> list[str]:
         f"from `{run_info['cache']}`, {run_info['wall_s']:.0f} s wall with {args.workers} "
         "workers."
     ]
+    if run_info.get("shipped"):
+        made = sorted(r.get("made", "")[:10] for r in ompl_recs if r.get("made"))
+        lines.append(
+            f"- Of OMPL's records, {run_info['shipped']} came from "
+            f"`benchmarks/data/{SHIPPED_OMPL.name}` (made {made[0]} … {made[-1]}; "
+            "`--ompl-fresh` computes them on this machine instead)."
+        )
     p_cpu = sum(r.get("wall_s", 0.0) for r in planner_recs)
     o_cpu = sum(r.get("wall_s", 0.0) for r in ompl_recs)
     lines.append(
@@ -728,6 +780,14 @@ def main() -> None:
     parser.add_argument(
         "--ompl-spacing", type=float, default=None, help="[m] first clearance sample spacing"
     )
+    parser.add_argument(
+        "--ompl-fresh",
+        action="store_true",
+        help=f"compute OMPL's references here, not from {SHIPPED_OMPL.name}",
+    )
+    parser.add_argument(
+        "--export-ompl", type=Path, default=None, help="write OMPL's records here (.json.gz)"
+    )
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
     registered = available()
@@ -748,7 +808,8 @@ def main() -> None:
     cache = args.cache.resolve()
     fingerprint = source_fingerprint()
     scenes = prepare_scenes(args.scenes, args.seeds, args.salish_seeds, cache)
-    ompl, planner = plan_work(args, scenes, cache, fingerprint)
+    shipped = {} if args.ompl_fresh else read_shipped(SHIPPED_OMPL)
+    ompl, planner, n_shipped = plan_work(args, scenes, cache, fingerprint, shipped)
     # The long OMPL jobs first, then the planners, heaviest budget first: fewer idle workers
     # at the end.
     jobs = [j for _, j in ompl if j] + sorted(
@@ -769,7 +830,10 @@ def main() -> None:
         "cache": os.path.relpath(cache),
         "wall_s": time.perf_counter() - t0,
         "fingerprint": fingerprint,
+        "shipped": n_shipped,
     }
+    if args.export_ompl is not None:
+        export_ompl(args.export_ompl, [r for r in ompl_recs if "error" not in r])
     text = build_report(args, scenes, ompl_recs, planner_recs, run_info)
     print(text, end="")
     if args.out is not None:
