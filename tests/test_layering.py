@@ -7,8 +7,8 @@ output with it; it imports neither, so it stays independent of what it judges. E
 read from its syntax tree — those inside functions too, which run later but still tie the
 packages together — and one that reaches a package later in the flow is a violation. The
 CLI modules at the top level (``cli*.py``, ``__main__.py``) may import anything;
-``auvfleet`` itself (``__version__``) and ``auvfleet._atomic`` sit below every layer and
-import nothing of auvfleet. Imports by a name computed at run time
+``auvfleet`` itself (``__version__``), ``auvfleet._atomic`` and ``auvfleet._polyline`` sit
+below every layer and import nothing of auvfleet. Imports by a name computed at run time
 (``importlib.import_module(name)``) are not seen.
 """
 
@@ -33,7 +33,7 @@ RANKS = {
     "cli": 7,
 }
 #: Top-level modules below every layer: anything may import them, they import no auvfleet.
-FOUNDATION = {"auvfleet", "auvfleet._atomic"}
+FOUNDATION = {"auvfleet", "auvfleet._atomic", "auvfleet._polyline"}
 
 
 def module_name(path: Path) -> str:
