@@ -6,7 +6,8 @@ The ``box20`` case of ``bench_scale.py`` (the default scene with 20 AUVs, 400 pa
 a population of IMOPSO's channel-seeded candidates (``boundary_candidates``, seeded), then
 the median wall time [ms] over ``--repeats`` calls (after one warm-up) of
 
-- sampling the splines (``sample_paths_kernel``),
+- sampling the splines (``sample_paths_kernel``) into a new array, and into the scratch
+  array the evaluation reuses,
 - every term (``terms_of_paths``: the per-path kernel, then the pair kernel),
 - the pair kernel alone (``fleet_pair_terms``),
 - every term with the current reduced to its first snapshot (same layers: the time bracket
@@ -68,6 +69,7 @@ def main() -> None:
 
     rows = [
         ("sampling the splines", lambda: problem._sampled(ctrl)),
+        ("sampling the splines into the reused scratch", lambda: problem._sampled(ctrl, True)),
         ("every term", lambda: problem.terms_of_paths(paths, ctrl)),
         ("the pair kernel alone", pair_kernel),
     ]

@@ -4,6 +4,7 @@ small paths, and the fused kernels against the plain-numpy reference."""
 from __future__ import annotations
 
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -322,6 +323,42 @@ def test_fused_matches_reference_on_random_swarms():
     for name, value in fused.as_dict().items():
         np.testing.assert_allclose(value, getattr(ref, name), rtol=1e-9, atol=1e-9, err_msg=name)
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
+
+
+def test_reused_samples_leave_earlier_terms_and_paths_as_they_were():
+    """``terms`` samples into a scratch array reused from call to call: the terms, times
+    and paths handed out before must not change when the next population is scored, and a
+    population scores the same whatever was scored before it."""
+    env = make_env(background=(0.2, 0.1), cylinders=[CylinderSolid("c", (100.0, 50.0), 10.0, 50.0)])
+    s = FleetSettings(
+        **{
+            **settings(n_auvs=2).__dict__,
+            "starts": np.array([[5, 5, 30], [5, 60, 30.0]]),
+            "goals": np.array([[195, 95, 30], [195, 40, 30.0]]),
+        }
+    )
+    problem = FleetPathProblem(env, s, n_knots=4, n_samples=60)
+    rng = np.random.default_rng(5)
+    X1, X2 = (rng.uniform(problem.lower, problem.upper, (12, problem.n_var)) for _ in range(2))
+    terms1, t1 = problem.terms(X1)
+    kept = {k: v.copy() for k, v in terms1.as_dict().items()}
+    t1_kept, paths1 = t1.copy(), problem.paths(X1)
+    paths1_kept = paths1.copy()
+    terms2, _ = problem.terms(X2)
+    for name, value in terms1.as_dict().items():
+        np.testing.assert_array_equal(value, kept[name], err_msg=name)
+    np.testing.assert_array_equal(t1, t1_kept)
+    np.testing.assert_array_equal(paths1, paths1_kept)
+    assert not np.array_equal(terms2.length, terms1.length)
+    again, _ = problem.terms(X1)
+    for name, value in again.as_dict().items():
+        np.testing.assert_array_equal(value, kept[name], err_msg=name)
+    # The scratch of a larger population is a new array, and the problem still pickles.
+    big, _ = problem.terms(np.concatenate([X1, X2]))
+    np.testing.assert_array_equal(big.length[:12], kept["length"])
+    np.testing.assert_array_equal(
+        pickle.loads(pickle.dumps(problem)).terms(X1)[0].length, kept["length"]
+    )
 
 
 def test_fused_matches_reference_on_a_sloping_seabed_with_a_cuboid_and_two_current_layers():

@@ -8,6 +8,7 @@ total fitness (P,), so every optimizer sees the same problem and the same number
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -246,11 +247,30 @@ class FleetPathProblem:
         """
         return self._sampled(np.ascontiguousarray(self.control_points(X)))
 
-    def _sampled(self, ctrl: np.ndarray) -> np.ndarray:
-        """Control points (P, M, D + 2, 3) → the splines at the S samples (P, M, S, 3)."""
-        out = np.empty((ctrl.shape[0], self.n_auvs, self.model.n_samples, 3))
+    def _sampled(self, ctrl: np.ndarray, scratch: bool = False) -> np.ndarray:
+        """Control points (P, M, D + 2, 3) → the splines at the S samples (P, M, S, 3).
+
+        With ``scratch`` the samples are written into this thread's scratch array of the
+        problem, reused from one call to the next (so valid until the next such call).
+        The samples of a population are tens of MB (400 × 20 × 200 × 3 doubles = 38 MB):
+        a fresh array is fresh pages from the system at every evaluation, and the page
+        faults of its first writes made the sampling slower on two threads than on one.
+        """
+        shape = (ctrl.shape[0], self.n_auvs, self.model.n_samples, 3)
+        out = self._scratch_paths(shape) if scratch else np.empty(shape)
         _fused.sample_paths_kernel(ctrl, *self.model.pieces, out)
         return out
+
+    def _scratch_paths(self, shape: tuple[int, ...]) -> np.ndarray:
+        local = self.__dict__.setdefault("_local", threading.local())
+        buf = getattr(local, "paths", None)
+        if buf is None or buf.shape != shape:
+            buf = local.paths = np.empty(shape)
+        return buf
+
+    def __getstate__(self) -> dict:
+        # The per-thread scratch is not state (and a threading.local does not pickle).
+        return {k: v for k, v in self.__dict__.items() if k != "_local"}
 
     # --- scoring -----------------------------------------------------------------------
     @property
@@ -265,11 +285,10 @@ class FleetPathProblem:
         With flyability checked, the turning radius and climb are measured on the
         spline's derivatives at the samples (as the validator measures them), not on the
         samples' polygon, which misses a tight turn between two of them."""
-        if not self.checks_flyability:
-            return self.terms_of_paths(self.paths(X))
+        # The samples are scratch: neither the terms nor the times refer to them.
         ctrl = np.ascontiguousarray(self.control_points(X))
-        paths = self._sampled(ctrl)
-        return self.terms_of_paths(paths, ctrl)
+        paths = self._sampled(ctrl, scratch=True)
+        return self.terms_of_paths(paths, ctrl if self.checks_flyability else None)
 
     def terms_of_paths(self, paths: np.ndarray, ctrl=None) -> tuple[FleetTerms, np.ndarray]:
         """As :meth:`terms`, for already sampled paths (P, M, S, 3); ``ctrl`` are their
