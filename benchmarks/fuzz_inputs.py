@@ -2,7 +2,7 @@
 ``--examples`` examples, reporting every command's exit codes, tracebacks and the oracle's
 failures.
 
-    PYTHONPATH=src python benchmarks/fuzz_inputs.py --examples 10000
+    PYTHONPATH=src python benchmarks/fuzz_inputs.py --examples 10000 [--parts param]
 
 The examples are split as in the test suite: 70 % scenario files (each fed to
 ``scenario validate`` and, when rejected, to show, env, plan, run and init-quality), 25 %
@@ -31,7 +31,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--examples", type=int, default=10000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--parts",
+        default="scenario,param,file",
+        help="which of the three parts to run (each keeps its share of --examples, so a "
+        "part alone runs the same examples as in the whole run)",
+    )
     args = parser.parse_args(argv)
+    parts = {x.strip() for x in args.parts.split(",") if x.strip()}
+    if not parts or parts - {"scenario", "param", "file"}:
+        parser.error("--parts: some of scenario, param, file")
     n = args.examples
     shares = {"scenario": round(0.70 * n), "param": round(0.25 * n)}
     shares["file"] = n - shares["scenario"] - shares["param"]
@@ -78,8 +87,9 @@ def main(argv: list[str] | None = None) -> int:
         )
 
     start = time.perf_counter()
-    for test in (scenarios, params, files):
-        test()
+    for name, test in (("scenario", scenarios), ("param", params), ("file", files)):
+        if name in parts:
+            test()
     wall = time.perf_counter() - start
     codes = collections.Counter()
     tracebacks = 0
