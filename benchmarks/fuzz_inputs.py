@@ -34,8 +34,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--parts",
         default="scenario,param,file",
-        help="which of the three parts to run (each keeps its share of --examples, so a "
-        "part alone runs the same examples as in the whole run)",
+        help="which of the three parts to run, comma-separated (each keeps its share of "
+        "--examples)",
     )
     args = parser.parse_args(argv)
     parts = {x.strip() for x in args.parts.split(",") if x.strip()}
