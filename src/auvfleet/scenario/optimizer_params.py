@@ -177,6 +177,7 @@ OPTIMIZER_PARAMS: dict[str, dict[str, Param]] = {
         "beta0": _real(0.0, 10.0),
         "alpha": _real(0.0, 100.0),
         "local_search_count": NON_NEGATIVE_INT,
+        "local_search_per_fleet": SWITCH,
         "conv_eps": FRACTION,
         "conv_window": POSITIVE_INT,
         "conv_delta": FRACTION,

@@ -26,6 +26,7 @@ References
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -123,7 +124,11 @@ class IMOPSO(PSO):
         Local-search amplitude a(t) = β0·exp(−α·t/T_max), the length of a local-search
         step in box-normalised coordinates (Table 1; see Notes).
     local_search_count : int, default 2
-        Local-search slots per iteration.
+        Local-search slots per iteration — per three AUVs of a fleet while
+        ``local_search_per_fleet`` (see Notes).
+    local_search_per_fleet : bool, default True
+        Scale the slots with the fleet: ``local_search_count`` · ⌈M/3⌉ for a problem of M
+        AUVs (``n_auvs``; 1 for a problem without), the same as before up to three AUVs.
     conv_eps : float, default 1e-3
         ε, relative change of the best fitness over ``conv_window`` iterations (§5.6).
     conv_window : int, default 10
@@ -187,7 +192,12 @@ class IMOPSO(PSO):
       a Gaussian step. A Gaussian step of all M·D·3 coordinates almost never shortens a
       path, so the best plans kept the wiggles of their initial swarm: on the default
       scene with the vehicle's envelope enforced, 10 seeds, median path length 718.6 →
-      699.1 m and J 820.6 → 790.2 (docs/decisions.md, "Smoothing gbest's knots");
+      699.1 m and J 820.6 → 790.2 (docs/decisions.md, "Smoothing gbest's knots").
+      **Decision:** the slots grow with the fleet, ``local_search_count`` per three AUVs:
+      one smoothing trial per iteration moves knots of one AUV, so a fleet of ten kept
+      the wiggles of most of its paths; on the planning campaign's 100 random scenes
+      (2–10 AUVs, the paper's budget) the worst decile of the length ratio to OMPL fell
+      below 1.10 with it (docs/decisions.md, "Local search for the whole fleet");
     - *differential mutation*: stagnant particles (or all, once the spread has collapsed
       below ``diversity_threshold`` of the initial one), at most ``de_fraction``·P drawn at
       random among them, try gbest + F(t)·(x_r1 − x_r2) with r1 ≠ r2 ≠ i drawn per
@@ -276,6 +286,7 @@ class IMOPSO(PSO):
         beta0: float = 1.0,
         alpha: float = 4.0,
         local_search_count: int = 2,
+        local_search_per_fleet: bool = True,
         conv_eps: float = 1e-3,
         conv_window: int = 10,
         conv_delta: float = 1e-4,
@@ -344,6 +355,7 @@ class IMOPSO(PSO):
         self.beta0 = float(beta0)
         self.alpha = float(alpha)
         self.local_search_count = int(local_search_count)
+        self.local_search_per_fleet = bool(local_search_per_fleet)
         self.conv_eps = float(conv_eps)
         self.conv_window = int(conv_window)
         self.conv_delta = float(conv_delta)
@@ -367,6 +379,13 @@ class IMOPSO(PSO):
         """N_boundary = min(⌊P/2⌋, N_base + round(k·ρ_obs/ρ_max)) (§3.1.3), at least the
         problem's ``routed_share`` of the swarm (:func:`.seeding.injected_count`)."""
         return injected_count(problem, self.particles, self.n_base, self.k_boundary)
+
+    def _local_search_slots(self, problem: Problem) -> int:
+        """Local-search slots per iteration: ``local_search_count``, times ⌈M/3⌉ for a
+        fleet of M AUVs while ``local_search_per_fleet`` (see Notes)."""
+        if not self.local_search_per_fleet:
+            return self.local_search_count
+        return self.local_search_count * max(1, math.ceil(getattr(problem, "n_auvs", 1) / 3))
 
     def _spread(self, X: np.ndarray) -> float:
         """Mean distance to the centroid of box-normalised positions (the history's)."""
@@ -438,7 +457,8 @@ class IMOPSO(PSO):
         trial = X.copy()
         if self.local_search and self.local_search_count > 0:
             current = self._rescore(self._X_parts, t)
-            slots = np.argsort(current, kind="stable")[P - min(self.local_search_count, P) :]
+            count = min(self._local_search_slots(problem), P)
+            slots = np.argsort(current, kind="stable")[P - count :]
             smoothing = getattr(problem, "smoothed_candidates", None)
             # Every other slot smooths gbest's knots where the problem can (see Notes).
             smoothed = slots[1::2] if smoothing is not None else slots[:0]
