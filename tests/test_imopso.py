@@ -539,3 +539,37 @@ def test_quality_meets_the_pso_bounds(problem, bound):
 def test_invalid_settings_are_rejected(params):
     with pytest.raises(ValueError):
         IMOPSO(**params)
+
+
+@pytest.mark.parametrize(
+    ("n_auvs", "per_fleet", "slots"),
+    [(1, True, 2), (3, True, 2), (4, True, 4), (10, True, 8), (10, False, 2)],
+)
+def test_the_local_search_slots_grow_with_the_fleet(n_auvs, per_fleet, slots):
+    """``local_search_count`` slots per three AUVs: a fleet of ten gets four smoothing
+    trials of gbest per iteration instead of one (and four Gaussian ones); up to three
+    AUVs, or with ``local_search_per_fleet`` off, the count as given."""
+
+    class Fleet(bf.Sphere):
+        def __init__(self):
+            super().__init__(n_var=6, bound=10.0)
+            self.n_auvs = n_auvs
+            self.counts = []
+
+        def smoothed_candidates(self, x, count, rng):
+            self.counts.append(count)
+            return np.tile(x, (count, 1))
+
+    tried = []
+
+    class Watched(IMOPSO):
+        def _after_move(self, problem, rng, iteration, X, V):
+            trial, V = super()._after_move(problem, rng, iteration, X, V)
+            tried.append(int(np.count_nonzero(self._kind)))
+            return trial, V
+
+    problem = Fleet()
+    params = {**ALL_OFF, "local_search": True, "local_search_per_fleet": per_fleet}
+    Watched(particles=20, iterations=3, **params).minimize(problem, np.random.default_rng(0))
+    assert tried == [slots] * 3
+    assert problem.counts == [slots // 2] * 3
