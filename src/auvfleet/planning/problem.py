@@ -262,7 +262,9 @@ class FleetPathProblem:
         return out
 
     def _scratch_paths(self, shape: tuple[int, ...]) -> np.ndarray:
-        local = self.__dict__.setdefault("_local", threading.local())
+        local = self.__dict__.get("_local")
+        if local is None:  # first call, or the problem was unpickled
+            local = self._local = threading.local()
         buf = getattr(local, "paths", None)
         if buf is None or buf.shape != shape:
             buf = local.paths = np.empty(shape)
