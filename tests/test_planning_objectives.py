@@ -325,6 +325,73 @@ def test_fused_matches_reference_on_random_swarms():
     np.testing.assert_allclose(problem.evaluate(X), total_fitness(ref, s), rtol=1e-9)
 
 
+GAPS = (0.3, 2.9, 3.0, 3.0 + 1e-13, 3.1, 8.0)
+
+
+def _solid_neighbourhood():
+    """Paths passing a cylinder and a cuboid at the gaps of ``GAPS``, around the search's
+    clearance bound max(δ_min, clearance margin) = 3 m: beside both (y), over both tops
+    (z), by the cylinder's side alone (x); and one far from both."""
+    cyl = CylinderSolid("c", (60.0, 50.0), 10.0, 20.0)
+    cub = CuboidSolid("k", (120.0, 40.0), (20.0, 20.0), 20.0)
+    env = make_env(cylinders=[cyl], cuboids=[cub])
+    paths = []
+    for gap in GAPS:
+        paths.append(line([0, 40 - gap, 10], [200, 40 - gap, 10], 201))
+        paths.append(line([0, 50, 20 + gap], [200, 50, 20 + gap], 201))
+        paths.append(line([50 - gap, 0, 10], [50 - gap, 100, 10], 201))
+    paths.append(line([0, 95, 10], [200, 95, 10], 201))
+    problem = FleetPathProblem(env, settings(clearance_margin=0.5), n_knots=1, n_samples=201)
+    return problem, np.stack(paths)[:, None]
+
+
+def test_the_searchs_capped_clearance_leaves_every_term_of_j_as_it_is():
+    """The optimizers score with ``exact_clearance=False``: a solid farther than δ_min and the
+    clearance margin is passed over on a bound of its distance. Every term is the same to
+    the bit, and the least clearance is the exact one up to that bound, the bound beyond."""
+    problem, paths = _solid_neighbourhood()
+    exact, t_exact = problem.terms_of_paths(paths)
+    capped, t_capped = problem.terms_of_paths(paths, exact_clearance=False)
+    s = problem.settings
+    bound = max(s.delta_min, s.clearance_margin)
+    assert bound == 3.0 and s.clearance_margin == 0.5
+    for name, value in exact.as_dict().items():
+        if name != "min_clearance":
+            np.testing.assert_array_equal(getattr(capped, name), value, err_msg=name)
+    np.testing.assert_array_equal(t_capped, t_exact)
+    np.testing.assert_array_equal(capped.min_clearance, np.minimum(exact.min_clearance, bound))
+    # The exact clearances are the gaps (and 35 m from the far lane); the capped ones
+    # stop at the bound.
+    gaps = np.repeat(GAPS, 3)
+    np.testing.assert_allclose(exact.min_clearance[:-1, 0], gaps, atol=1e-9)
+    assert exact.min_clearance[-1, 0] == pytest.approx(35.0)
+    assert capped.min_clearance[-1, 0] == 3.0
+    # Inside the band a solid still counts: a threat up to 3 m, a violation 0.3 m from it
+    # (inside the 0.5 m clearance margin).
+    threat = exact.threat[:, 0]
+    assert (threat[:6] > 0).all() and (threat[6:12] < 1e-20).all() and (threat[12:] == 0).all()
+    # (Each lane ends on the box's faces: the far lane's violations are those.)
+    ends = exact.violations[-1, 0]
+    assert (exact.violations[:3, 0] > ends).all() and (exact.violations[3:, 0] == ends).all()
+
+
+def test_the_optimizers_score_j_of_the_exact_terms():
+    """``evaluate`` (what the optimizers call) is J of the exact terms, bit for bit."""
+    problem, paths = _solid_neighbourhood()
+    s = FleetSettings(
+        **{
+            **settings(clearance_margin=0.5).__dict__,
+            "starts": paths[:1, 0, 0],
+            "goals": paths[:1, 0, -1],
+        }
+    )
+    problem = FleetPathProblem(problem.env, s, n_knots=3, n_samples=120)
+    X = np.random.default_rng(1).uniform(problem.lower, problem.upper, (30, problem.n_var))
+    exact, _ = problem.terms(X)
+    assert (exact.min_clearance < 3.0).any() and (exact.min_clearance > 3.0).any()
+    np.testing.assert_array_equal(problem.evaluate(X), total_fitness(exact, s))
+
+
 def test_reused_samples_leave_earlier_terms_and_paths_as_they_were():
     """``terms`` samples into a scratch array reused from call to call: the terms, times
     and paths handed out before must not change when the next population is scored, and a

@@ -122,21 +122,23 @@ def velocity_range(start, stop, pts, tq, geom, zs, ts, uv, out):  # pragma: no c
 
 
 @numba.njit(cache=True, inline="always")
-def _bilerp_by_node(uvn, it, iz, iy, ix, ty, tx):  # pragma: no cover - jit
-    # _bilerp on the (nt, ny, nx, nl, 2) layout: the same products and sums, in the same order.
+def _bilerp_flat(flat, q, sx, sy, ty, tx):  # pragma: no cover - jit
+    # _bilerp on the (nt, ny, nx, nl, 2) layout flattened, from the node at offset q (its
+    # u; v follows it), x + 1 at q + sx, y + 1 at q + sy: the same products and sums, in
+    # the same order.
     a = (1.0 - ty) * (1.0 - tx)
     b = (1.0 - ty) * tx
     c = ty * (1.0 - tx)
     d = ty * tx
-    u = a * uvn[it, iy, ix, iz, 0] + b * uvn[it, iy, ix + 1, iz, 0]
-    u += c * uvn[it, iy + 1, ix, iz, 0] + d * uvn[it, iy + 1, ix + 1, iz, 0]
-    v = a * uvn[it, iy, ix, iz, 1] + b * uvn[it, iy, ix + 1, iz, 1]
-    v += c * uvn[it, iy + 1, ix, iz, 1] + d * uvn[it, iy + 1, ix + 1, iz, 1]
+    u = a * flat[q] + b * flat[q + sx]
+    u += c * flat[q + sy] + d * flat[q + sy + sx]
+    v = a * flat[q + 1] + b * flat[q + sx + 1]
+    v += c * flat[q + sy + 1] + d * flat[q + sy + sx + 1]
     return u, v
 
 
 @numba.njit(cache=True, inline="always")
-def current_at(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
+def current_at(px, py, pz, tt, geom, zs, ts, uvn, flat):  # pragma: no cover - jit
     """Current (u, v) [m/s] at one point and time, for use inside other numba kernels.
 
     Same interpolation as :meth:`LayeredCurrent.velocity` (bilinear in x, y, linear in z and
@@ -146,9 +148,15 @@ def current_at(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
     the one layer or snapshot it uses for both ends of its bracket. Otherwise the
     arithmetic is the velocity kernel's, operation for operation: the values are the same
     (an end of weight 0 contributes 0·u either way; the stored field is finite).
+
+    ``flat`` is ``uvn.reshape(-1)``, taken once outside the caller's loop (a reshape per
+    call costs more than the lookup). The 16 corners are read from it at offsets computed
+    here: numba fixes up a possibly negative index on every axis of every read, five per
+    corner of ``uvn`` against one of ``flat``, which made the lookup a quarter slower.
     """
     ny = uvn.shape[1]
     nx = uvn.shape[2]
+    nl = uvn.shape[3]
     fx = min(max((px - geom[0]) * geom[1], 0.0), nx - 1.0)
     fy = min(max((py - geom[2]) * geom[3], 0.0), ny - 1.0)
     ix = min(int(fx), nx - 2)
@@ -165,10 +173,15 @@ def current_at(px, py, pz, tt, geom, zs, ts, uvn):  # pragma: no cover - jit
         it1 = it0
     elif wt == 1.0:
         it0 = it1
-    u00, v00 = _bilerp_by_node(uvn, it0, iz0, iy, ix, ty, tx)
-    u01, v01 = _bilerp_by_node(uvn, it0, iz1, iy, ix, ty, tx)
-    u10, v10 = _bilerp_by_node(uvn, it1, iz0, iy, ix, ty, tx)
-    u11, v11 = _bilerp_by_node(uvn, it1, iz1, iy, ix, ty, tx)
+    # Strides of flat for x, y and t; the node (it, iy, ix, iz) starts at its offset.
+    sx = 2 * nl
+    sy = nx * sx
+    st = ny * sy
+    row = iy * sy + ix * sx
+    u00, v00 = _bilerp_flat(flat, it0 * st + row + 2 * iz0, sx, sy, ty, tx)
+    u01, v01 = _bilerp_flat(flat, it0 * st + row + 2 * iz1, sx, sy, ty, tx)
+    u10, v10 = _bilerp_flat(flat, it1 * st + row + 2 * iz0, sx, sy, ty, tx)
+    u11, v11 = _bilerp_flat(flat, it1 * st + row + 2 * iz1, sx, sy, ty, tx)
     u = (1.0 - wt) * ((1.0 - wz) * u00 + wz * u01) + wt * ((1.0 - wz) * u10 + wz * u11)
     v = (1.0 - wt) * ((1.0 - wz) * v00 + wz * v01) + wt * ((1.0 - wz) * v10 + wz * v11)
     return u, v

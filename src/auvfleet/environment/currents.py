@@ -391,12 +391,12 @@ class LayeredCurrent:
         """``(geometry, layers_z, t, uv)`` for numba kernels that look the current up inline.
 
         ``geometry`` is (x0, 1/dx, y0, 1/dy, first-guess 1/dz, first-guess 1/dt); ``uv`` is
-        the field laid out (nt, ny, nx, nl, 2). Use with :func:`current_at` inside a jitted
-        loop. A path looks up nodes close to its last ones at a slowly advancing time; with
-        the layers of a node side by side (and a clamped bracket read at one end only) a
-        planner's swarm misses the cache about a quarter less often in this large field
-        than with the (nt, nl, ny, nx) layout of :attr:`u`, :attr:`v`. The copy is made
-        once and kept.
+        the field laid out (nt, ny, nx, nl, 2). Use with :func:`current_at` (and
+        ``uv.reshape(-1)``, taken once) inside a jitted loop. A path looks up nodes close
+        to its last ones at a slowly advancing time; with the layers of a node side by side
+        (and a clamped bracket read at one end only) a planner's swarm misses the cache
+        about a quarter less often in this large field than with the (nt, nl, ny, nx)
+        layout of :attr:`u`, :attr:`v`. The copy is made once and kept.
         """
         return self._geometry, self.layers_z, self.t, self._uv_by_node
 

@@ -53,6 +53,7 @@ def rollout_kernel(
     steps = pos.shape[1]
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
+    cuv_flat = cuv.reshape(-1)  # current_at reads the field through it
     for c in numba.prange(n_c):  # candidates are independent: same result on any threads
         x = p0[0]
         y = p0[1]
@@ -70,7 +71,7 @@ def rollout_kernel(
             v += min(max(targets[c, 0] - v, -rates[0]), rates[0])
             om += min(max(targets[c, 1] - om, -rates[1]), rates[1])
             w += min(max(targets[c, 2] - w, -rates[2]), rates[2])
-            cu, cv = current_at(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv)
+            cu, cv = current_at(x, y, z, t0 + k * dt, cgeom, czs, cts, cuv, cuv_flat)
             mid = psi + 0.5 * om * dt
             x += (v * math.cos(mid) + cu) * dt
             y += (v * math.sin(mid) + cv) * dt

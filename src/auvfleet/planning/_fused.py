@@ -113,12 +113,23 @@ def fleet_path_terms(
     piece,  # (S,) each sample's piece
     local,  # (S,) its parameter within the piece. The derivatives are computed here from
     #        the pieces, not stored: two (P, M, S, 3) arrays cost more to write and read.
+    clear_cap,  # min clearance is exact up to max(delta_min, margins[1], clear_cap) [m]
 ):  # pragma: no cover - jit
     n_p, n_m, n_s, _ = paths.shape
     ncyl = cyl.shape[0]
     ncub = cub.shape[0]
+    # A solid farther than its threat band (δ_min) and the clearance margin adds neither
+    # threat nor a violation; only the least clearance could still need its distance, up
+    # to ``clear_cap``. Beyond ``reach`` a solid is passed over on a lower bound of its
+    # distance (a cylinder: height above its top, or horizontal distance to its axis; a
+    # cuboid: the largest of its per-axis gaps), without the square roots of its exact
+    # distance. The terms are the same bits; the least clearance is min(exact, reach).
+    # The slack (10⁻¹² relative) covers the round-off of the exact distance.
+    reach = max(delta_min, margins[1], clear_cap)
+    skip = reach * (1.0 + 1e-12) + 1e-12
     analytic = ctrl.shape[0] > 0
     du = 1.0 / max(n_s - 1, 1)
+    cuv_flat = cuv.reshape(-1)
     for pm in numba.prange(n_p * n_m):
         p = pm // n_m
         m = pm % n_m
@@ -152,10 +163,20 @@ def fleet_path_terms(
                 threat += min(over, 1.0) ** 2
             clear = np.inf
             for j in range(ncyl):
+                if pz - cyl[j, 3] >= skip:
+                    continue
+                rx = px - cyl[j, 0]
+                ry = py - cyl[j, 1]
+                rs = cyl[j, 2] + skip
+                if rx * rx + ry * ry >= rs * rs:
+                    continue
                 d = _cylinder_sdf(px, py, pz, cyl[j, 0], cyl[j, 1], cyl[j, 2], cyl[j, 3])
                 threat += _phi(d, delta_min)
                 clear = min(clear, d)
             for k in range(ncub):
+                gap = max(max(cub[k, 0] - px, px - cub[k, 2]), max(cub[k, 1] - py, py - cub[k, 3]))
+                if max(gap, pz - cub[k, 4]) >= skip:
+                    continue
                 d = _cuboid_sdf(px, py, pz, cub[k, 0], cub[k, 1], cub[k, 2], cub[k, 3], cub[k, 4])
                 threat += _phi(d, delta_min)
                 clear = min(clear, d)
@@ -253,7 +274,7 @@ def fleet_path_terms(
             mx = paths[p, m, j, 0] + 0.5 * dx
             my = paths[p, m, j, 1] + 0.5 * dy
             mz = paths[p, m, j, 2] + 0.5 * dz
-            cu, cv = current_at(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv)
+            cu, cv = current_at(mx, my, mz, t + seg / (2.0 * V), cgeom, czs, cts, cuv, cuv_flat)
             along = cu * ex + cv * ey
             disc = along * along - (cu * cu + cv * cv) + V * V
             vg = along + math.sqrt(max(disc, 0.0))
@@ -294,18 +315,24 @@ def fleet_path_terms(
         o[4] = t
         o[5] = viol
         o[6] = depth
-        o[7] = min_clear
+        o[7] = min(min_clear, reach)
         o[8] = min_alt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _beyond_reach(dd, ref, a, b, d_com):  # pragma: no cover - jit
     """How far [m] a pair at squared distance ``dd`` is beyond what it must accept: d_com,
     or its straight-line separation at that time (rows a, b of ``ref``), if farther."""
     rx = ref[a, 0] - ref[b, 0]
     ry = ref[a, 1] - ref[b, 1]
     rz = ref[a, 2] - ref[b, 2]
-    allowed = max(d_com, math.sqrt(rx * rx + ry * ry + rz * rz))
+    rr = rx * rx + ry * ry + rz * rz
+    # Within its straight-line separation a pair is settled without the square roots:
+    # the rounded square of the rounded √rr is at least rr·(1 − 4·2⁻⁵³), so below
+    # rr·(1 − 10⁻¹⁵) the test on it below would give 0 as well.
+    if dd <= rr * (1.0 - 1e-15):
+        return 0.0
+    allowed = max(d_com, math.sqrt(rr))
     if dd <= allowed * allowed:
         return 0.0
     return math.sqrt(dd) - allowed
@@ -378,14 +405,15 @@ def fleet_pair_terms(
                     uz = pos[m, 2] - prev[m, 2]
                     reach = max(reach, ux * ux + uy * uy + uz * uz)
                 reach = 2.0 * math.sqrt(reach)
+            far = max(min_sep, d_safe + margin) + reach
+            far2 = far * far
             for a in range(n_m):
                 for b in range(a + 1, n_m):
                     dx = pos[a, 0] - pos[b, 0]
                     dy = pos[a, 1] - pos[b, 1]
                     dz = pos[a, 2] - pos[b, 2]
                     dd = dx * dx + dy * dy + dz * dz
-                    far = max(min_sep, d_safe + margin) + reach
-                    if k > 0 and dd >= far * far:
+                    if k > 0 and dd >= far2:
                         # Too far apart to have come close or to lower the least separation.
                         if dd > d_com2 and comm[a, b]:
                             com += _beyond_reach(dd, ref, a, b, d_com)
@@ -410,7 +438,10 @@ def fleet_pair_terms(
                             qy = dy - (1.0 - s) * ey
                             qz = dz - (1.0 - s) * ez
                             d = min(d, math.sqrt(qx * qx + qy * qy + qz * qz))
-                    min_sep = min(min_sep, d)
+                    if d < min_sep:
+                        min_sep = d
+                        far = max(min_sep, d_safe + margin) + reach
+                        far2 = far * far
                     if d < d_safe:
                         sep += (d_safe - d) ** 2
                     if d < d_safe + margin:

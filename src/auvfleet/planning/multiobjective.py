@@ -142,7 +142,7 @@ class MultiObjectiveFleetProblem:
         infinite violation, so that such a plan is dominated by every other.
         """
         X = np.atleast_2d(np.asarray(X, dtype=np.float64))
-        terms, _ = self.problem.terms(X)
+        terms, _ = self.problem.terms(X, exact_clearance=False)
         self.nfev += X.shape[0]
         return self.from_terms(terms)
 

@@ -186,7 +186,9 @@ class FleetTerms:
     angle [rad]), ``threat`` T (dimensionless penalty sum), ``arrival_time`` [s],
     ``timeliness`` |t − t̂| [s], ``violations`` (count of violating samples and segments),
     ``violation_depth`` [m] (penetration below the seabed / into solids / out of the box),
-    ``min_clearance`` [m], ``min_altitude`` [m].
+    ``min_clearance`` [m] (to solids and predicted moving obstacles; in the optimizers'
+    evaluations capped at max(δ_min, clearance margin), see ``FleetPathProblem.terms``),
+    ``min_altitude`` [m].
     Per plan, shape (P,): ``separation`` f2, ``communication`` g1 [m], ``min_separation``
     [m] (inf for a single AUV), ``separation_violations`` (common-grid points, per pair, at
     which two AUVs are closer than d_safe) and ``separation_shortfall`` (Σ d_safe − d [m]

@@ -281,18 +281,31 @@ class FleetPathProblem:
         s = self.settings
         return s.turn_radius is not None or s.climb_limit is not None
 
-    def terms(self, X: np.ndarray) -> tuple[FleetTerms, np.ndarray]:
+    def terms(
+        self, X: np.ndarray, *, exact_clearance: bool = True
+    ) -> tuple[FleetTerms, np.ndarray]:
         """Every objective term of the population, and the sample times (P, M, S) [s].
 
         With flyability checked, the turning radius and climb are measured on the
         spline's derivatives at the samples (as the validator measures them), not on the
-        samples' polygon, which misses a tight turn between two of them."""
+        samples' polygon, which misses a tight turn between two of them.
+
+        Without ``exact_clearance`` (the optimizers' evaluations) ``min_clearance`` is
+        exact only up to the larger of δ_min and the clearance margin, and that bound
+        beyond: no term of J needs a clearance farther than both, and the kernel then
+        skips the exact distance to a solid it can bound from below instead. Every other
+        term is the same either way, to the bit.
+        """
         # The samples are scratch: neither the terms nor the times refer to them.
         ctrl = np.ascontiguousarray(self.control_points(X))
         paths = self._sampled(ctrl, scratch=True)
-        return self.terms_of_paths(paths, ctrl if self.checks_flyability else None)
+        return self.terms_of_paths(
+            paths, ctrl if self.checks_flyability else None, exact_clearance=exact_clearance
+        )
 
-    def terms_of_paths(self, paths: np.ndarray, ctrl=None) -> tuple[FleetTerms, np.ndarray]:
+    def terms_of_paths(
+        self, paths: np.ndarray, ctrl=None, *, exact_clearance: bool = True
+    ) -> tuple[FleetTerms, np.ndarray]:
         """As :meth:`terms`, for already sampled paths (P, M, S, 3); ``ctrl`` are their
         control points (P, M, D + 2, 3), when known: the envelope is then measured on the
         spline's derivatives, else on the samples' polygon."""
@@ -331,6 +344,7 @@ class FleetPathProblem:
             out,
             t_node,
             *derivatives,
+            np.inf if exact_clearance else 0.0,
         )
         pair = np.empty((n_p, 5))
         if n_m > 1:
@@ -387,7 +401,7 @@ class FleetPathProblem:
         use the split to re-score remembered candidates as the weights and the dynamic
         penalty change.
         """
-        terms, _ = self.terms(X)
+        terms, _ = self.terms(X, exact_clearance=False)
         return fitness_parts(terms, self.settings)
 
     def part_factors(self, progress: float) -> tuple[float, ...]:
@@ -405,7 +419,7 @@ class FleetPathProblem:
         dynamic penalty. Non-finite inputs give non-finite fitness (optimizers treat it as
         worst).
         """
-        terms, _ = self.terms(X)
+        terms, _ = self.terms(X, exact_clearance=False)
         return total_fitness(terms, self.settings, progress)
 
 
