@@ -9,6 +9,7 @@ fails here by name.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -246,3 +247,29 @@ def test_the_window_is_exact_for_slow_vehicles_close_together():
     # velocity, not kept (a product floored near 1 would make the angle 75°).
     vi = np.array([[0.1, 0.5, 0.0]])
     assert not window(vi, np.array([10.0, 0.0, 0.0]), np.array([0.0, 0.5, 0.0]), THETA, 0.5)[0]
+
+
+def test_a_velocity_parallel_to_the_neighbours_has_an_angle_despite_round_off():
+    # For these vectors the rounded cosine is 1 + 2⁻⁵² (and −1 − 2⁻⁵² reversed): arccos
+    # of it would be NaN, and NaN ≥ θ_safe false, so the window would refuse a velocity
+    # it allows. Clipped, the angle is 0 (or π).
+    nb_v = np.array([1.25, 1.65, 0.43])
+    vi = 2.2 * nb_v[None]
+    assert (vi @ nb_v)[0] / (np.linalg.norm(vi) * np.linalg.norm(nb_v)) > 1.0
+    assert window(vi, nb_v, nb_v, 0.0, 10.0)[0]  # converging at 2.5 m/s, angle 0 ≥ 0
+    assert window(-vi, -nb_v, nb_v, 1.0, 10.0)[0]  # at 6.8 m/s, angle π ≥ 1 rad
+
+
+def test_a_two_step_intent_gives_the_neighbours_velocity_from_its_steps():
+    # Steps 13 → 15 in dt = 1 s: 2 m/s, though it reports holding still now.
+    nb = _nb([10.0, 0.0, 0.0], intent=np.array([[13.0, 0.0, 0.0], [15.0, 0.0, 0.0]]))
+    last = np.array([[1.8, 0.0, 0.0]])
+    positions = np.zeros((1, 2, 3))
+    assert window_held(last, np.zeros(1), positions, [nb], 1.0, THETA, MAX_CLOSING)[0]
+
+
+def test_a_neighbours_record_cannot_be_changed():
+    # Every vehicle of the fleet reads the same records within a step.
+    nb = _nb([10.0, 0.0, 0.0])
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        nb.holds = False
