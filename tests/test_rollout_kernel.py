@@ -168,3 +168,79 @@ def test_static_at_is_the_clearance_and_altitude_at_a_point(solid_scene):
         clear, alt = static_at(p, *env.kernel_arrays)
         assert clear == pytest.approx(float(_solid_clearance(scenario, p[None])[0]), abs=1e-9)
         assert alt == pytest.approx(p[2] - 2.0, abs=1e-12)
+
+
+def _tilted_arrays(env):
+    """The scene's kernel arrays with a seabed f(x, y) = 3 + 0.05·x − 0.03·y + 0.0004·x·y
+    on a grid from (−7, 5) m with cells of 3 m × 2 m (bilinear, so interpolated exactly),
+    one cuboid whose top (z = 12) is none of its corners' coordinates, no cylinder."""
+    x = -7.0 + 3.0 * np.arange(45)
+    y = 5.0 + 2.0 * np.arange(40)
+    heights = 3.0 + 0.05 * x[None, :] - 0.03 * y[:, None] + 0.0004 * x[None, :] * y[:, None]
+    tgeom = np.array([x[0], 1.0 / 3.0, y[0], 1.0 / 2.0])
+    cub = np.array([[40.0, 30.0, 47.0, 44.0, 12.0]])
+    _, _, _, _, *current = env.kernel_arrays
+    return (np.ascontiguousarray(heights), tgeom, np.zeros((0, 4)), cub, *current)
+
+
+def _seabed(p):
+    return 3.0 + 0.05 * p[..., 0] - 0.03 * p[..., 1] + 0.0004 * p[..., 0] * p[..., 1]
+
+
+def _box_gap(p, x0, y0, x1, y1, h):
+    q = np.stack(
+        [np.maximum(x0 - p[..., 0], p[..., 0] - x1), np.maximum(y0 - p[..., 1], p[..., 1] - y1),
+         p[..., 2] - h], axis=-1,
+    )  # fmt: skip
+    return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+
+
+def test_the_rollouts_altitude_and_clearance_read_the_grids_own_geometry(solid_scene):
+    """On a grid that does not start at 0, with cells that are not square, a seabed that
+    slopes both ways and a cuboid whose fields all differ: the rollout's least altitude and
+    clearance, and static_at's, are those of the positions."""
+    scenario, env = solid_scene
+    arrays = _tilted_arrays(env)
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    state = VehicleState(np.array([43.0, 27.0, 13.0]), 1.2, speed=1.0)
+    targets = _targets()
+    n = targets.shape[0]
+    rates = np.array([limits.max_accel, limits.max_yaw_accel, limits.max_vertical_accel]) * DT
+    pos, head = np.empty((n, STEPS, 3)), np.empty((n, STEPS))
+    ctrl, least = np.empty((n, STEPS, 3)), np.empty((n, 4))
+    rollout_kernel(
+        state.position, float(state.heading), state.controls, targets, rates, DT, T0,
+        np.array([0.0, 120.0, 0.0, 80.0, 0.0, 49.5]), *arrays, np.zeros((STEPS, 0, 3)),
+        np.zeros((STEPS, 0)), pos, head, ctrl, least,
+    )  # fmt: skip
+    np.testing.assert_allclose(least[:, 1], (pos[..., 2] - _seabed(pos)).min(axis=1), atol=1e-9)
+    box = _box_gap(pos, 40.0, 30.0, 47.0, 44.0, 12.0).min(axis=1)
+    np.testing.assert_allclose(least[:, 0], box, atol=1e-9)
+    # Some rollouts pass over the cuboid's top, some beside it, some into it.
+    assert np.any(box < 0.0) and np.any(box > 0.5)
+    for p in ([43.0, 27.0, 13.0], [45.0, 40.0, 14.5], [30.0, 60.0, 9.0], [-20.0, 100.0, 9.0]):
+        p = np.array(p)
+        clear, alt = static_at(p, *arrays)
+        # Outside the grid the seabed holds its edge value (the clamp): (−7, 83) there.
+        q = np.array([min(max(p[0], -7.0), 125.0), min(max(p[1], 5.0), 83.0)])
+        assert alt == pytest.approx(p[2] - _seabed(q), abs=1e-9)
+        assert clear == pytest.approx(float(_box_gap(p, 40.0, 30.0, 47.0, 44.0, 12.0)), abs=1e-9)
+
+
+def test_each_control_is_limited_by_its_own_rate(solid_scene):
+    """Speed, yaw rate and vertical speed each change by at most their own rate per step."""
+    _, env = solid_scene
+    rates = np.array([0.05, 0.2, 0.1])
+    targets = np.array([[2.0, 1.0, 1.0], [0.0, -1.0, -1.0], [1.02, 0.1, 0.05]])
+    n = targets.shape[0]
+    u0 = np.array([1.0, 0.0, 0.0])
+    pos, head = np.empty((n, STEPS, 3)), np.empty((n, STEPS))
+    ctrl, least = np.empty((n, STEPS, 3)), np.empty((n, 4))
+    rollout_kernel(
+        np.array([60.0, 40.0, 25.0]), 0.0, u0, targets, rates, DT, T0,
+        np.array([0.0, 120.0, 0.0, 80.0, 0.0, 49.5]), *env.kernel_arrays,
+        np.zeros((STEPS, 0, 3)), np.zeros((STEPS, 0)), pos, head, ctrl, least,
+    )  # fmt: skip
+    k = np.arange(1, STEPS + 1)[:, None]
+    expected = u0 + np.clip(targets[:, None, :] - u0, -rates * k, rates * k)
+    np.testing.assert_allclose(ctrl, expected, atol=1e-12)
