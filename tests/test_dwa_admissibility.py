@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from auvfleet.mission import dwa
+from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 from test_dwa_margins import (
     DT,
@@ -39,6 +40,11 @@ from test_dwa_margins import (
 @pytest.fixture(scope="module")
 def open_scene():
     return _env(SCENE)
+
+
+@pytest.fixture(scope="module")
+def solid_scene():
+    return _env(SCENE + SOLIDS)
 
 
 def _decide(env, state, limits, hazards, neighbours, cfg, goal=GOAL):
@@ -423,3 +429,71 @@ def test_the_obstacle_cost_sees_the_nearest_of_solids_seabed_and_moving_obstacle
                                atol=1e-9)  # fmt: skip
     nearest = np.argmin(np.stack([solids, seabed, moving]), axis=0)
     assert set(nearest.tolist()) == {0, 1, 2}
+
+
+# --- recovery: contact first ------------------------------------------------------------------
+
+
+def _cloud_around(position, spacing, radius, hole_xy, hole_radius, steps):
+    """Predicted obstacles of ``radius`` on a grid around ``position``, none within
+    ``hole_radius`` (horizontally) of ``hole_xy``, holding still over the horizon, far away
+    now (so no allowance for an obstacle that is already near)."""
+    g = np.arange(-16.0, 16.5, spacing)
+    cloud = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3) + position
+    cloud = cloud[np.hypot(*(cloud[:, :2] - hole_xy).T) > hole_radius]
+    n = cloud.shape[0]
+    return dwa.Hazards(
+        positions=np.broadcast_to(cloud, (steps, n, 3)).copy(),
+        std=np.zeros((steps, n)),
+        radii=np.full(n, radius),
+        now=cloud + 100.0,
+    ), cloud
+
+
+def _recovery_candidates(env, state, limits, cfg):
+    """The rollouts ``dwa._recover`` chooses among: brake and climb over seven yaw rates,
+    and the sampled targets with cruise and top speed."""
+    lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
+    w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * DT)
+    omegas = np.linspace(lo[1], hi[1], 7)
+    w = float(np.clip(w_top, lo[2], hi[2]))
+    brake = np.stack([np.zeros_like(omegas), omegas, np.full_like(omegas, w)], axis=1)
+    sampled = sample_controls(
+        lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution,
+        extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
+    )  # fmt: skip
+    targets = np.concatenate([brake, sampled])
+    steps = cfg.horizon
+    none = dwa.Hazards(np.zeros((steps, 0, 3)), np.zeros((steps, 0)), np.zeros(0), np.zeros((0, 3)))
+    return dwa._roll(env, 0.0, state, limits, targets, DT, steps, cfg, none)
+
+
+@pytest.mark.parametrize(
+    ("rho", "hole"), [(4.0, 4.5), (5.0, 5.0), (5.0, 5.5), (6.0, 6.5)]
+)  # fmt: skip
+def test_a_recovery_keeps_farthest_from_contact_whatever_the_obstacles_safety_distance(
+    solid_scene, rho, hole
+):
+    """Nothing admissible: predicted obstacles 2 m apart everywhere but around the near
+    cylinder, which the vehicle heads for from ``rho`` m off its axis. Farthest from the
+    obstacles' dynamic safety distance (v·t_resp + δ_min) is towards the cylinder; the
+    recovery must instead keep its rollout's distance to contact (a solid's surface, an
+    obstacle's) at the best any of its candidates reaches, or at least the hard clearance
+    (an independent oracle measures the candidates' rollouts)."""
+    scenario, env = solid_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([49.0 - rho, 45.5, 25.0]), 0.0, speed=1.5)
+    radius = 0.5
+    hazards, cloud = _cloud_around(state.position, 2.0, radius, (49.0, 45.5), hole, cfg.horizon)
+    decision = _decide(env, state, limits, hazards, [], cfg)
+    assert decision.recovery and decision.admissible == 0
+
+    def contact(rollouts):  # (..., T, 3) → least distance to contact [m]
+        clearance = _solid_clearance(scenario, rollouts).min(axis=-1)
+        gap = np.linalg.norm(rollouts[..., None, :] - cloud, axis=-1).min(axis=(-2, -1)) - radius
+        return np.minimum(clearance, gap)
+
+    best = contact(_recovery_candidates(env, state, limits, cfg).positions).max()
+    chosen = contact(decision.rollout)
+    assert chosen >= min(best, cfg.hard_clearance) - 1e-9

@@ -306,6 +306,38 @@ def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, 
     return _Slack(static, dynamic, auv, d_min, d_dyn)
 
 
+def _contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safety, limits):
+    """Per candidate: how far its rollout stays from contact [m] — the lines the validator
+    judges a collision by, without the DWA's margins: a solid's surface, the vehicle's
+    altitude floor (the band's lower edge less its tolerance), the domain's walls (the
+    surface with its margin, as the rollout is bounded), a moving obstacle's predicted
+    surface inflated by σ, and d_safe from a neighbour's announced rollout. ≥ 0 is
+    contact-free; a vehicle already past a line is held to not going farther."""
+    P = r.positions
+    T = P.shape[1]
+    b = env.bounds
+    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
+    box_now = min(
+        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
+    )
+    least = r.least
+    contact = np.minimum(
+        np.minimum(
+            least[:, 0] - min(0.0, clear_now), least[:, 1] - min(limits.altitude_floor, alt_now)
+        ),
+        least[:, 2] - min(0.0, box_now),
+    )
+    seen = hazards.seen
+    if seen.any():
+        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
+        contact = np.minimum(contact, least[:, 3] - min(0.0, float(gap_now.min())))
+    for nb in neighbours:
+        d = _norm(P - nb.intent[None, :T]).min(axis=1)
+        d_now = float(_norm(nb.position - state.position))
+        contact = np.minimum(contact, d - min(safety.d_safe, d_now))
+    return contact
+
+
 def _cooperative_ok(
     state, r: _Rollouts, neighbours, limits, cfg, safety, dt, theta_safe, banded=()
 ):
@@ -625,9 +657,11 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     the path of an obstacle that is overtaking the vehicle is the worst thing to do).
 
     Candidates are the brake-and-climb rollouts over seven yaw rates and every sampled
-    target; the one whose rollout stays farthest inside the hard constraints wins, the
-    brake-and-climb set on near ties (within ``recovery_tie`` metres). The choice may
-    still be inadmissible: the caller logs the recovery either way.
+    target. Among those that keep ``hard_clearance`` from contact (:func:`_contact_slack`),
+    if any, the one whose rollout stays farthest inside the hard constraints wins, else
+    the one that keeps farthest from contact; the brake-and-climb set on near ties
+    (within ``recovery_tie`` metres). The choice may still be inadmissible: the caller logs the
+    recovery either way.
     """
     w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * dt)
     w = float(np.clip(w_top, lo[2], hi[2]))
@@ -639,7 +673,18 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     )])  # fmt: skip
     rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg, hazards)
     slack = _slack(env, state, rb, hazards, neighbours, cfg, safety, limits)
-    total = slack.total
+    # Contact first: where some candidates keep hard_clearance from every solid, the
+    # band's floor, the domain's walls, every moving obstacle and every neighbour's
+    # d_safe, the choice is among them; else the one that keeps farthest from contact.
+    # Without this, a candidate deep inside an obstacle's dynamic safety distance
+    # (v·t_resp + δ_min, metres) counted as worse than one a metre into a solid, and
+    # recoveries drove vehicles into solids.
+    keep = np.minimum(_contact_slack(env, state, rb, hazards, neighbours, safety, limits),
+                      cfg.hard_clearance)  # fmt: skip
+    if keep.max() >= cfg.hard_clearance:
+        total = np.where(keep >= cfg.hard_clearance, slack.total, -np.inf)
+    else:
+        total = keep
     n_brake = brake.shape[0]
     best_brake = int(np.argmax(total[:n_brake]))
     best_any = int(np.argmax(total))
