@@ -261,20 +261,27 @@ class _Slack:
         return np.minimum(np.minimum(self.static, self.dynamic), self.auv)
 
 
+def _static_now(env, state) -> tuple[float, float, float]:
+    """The vehicle's clearance to the solids, altitude and distance inside the domain's
+    walls (the floor and the four sides; not the surface) now [m]."""
+    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
+    b = env.bounds
+    box_now = min(
+        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
+    )
+    return clear_now, alt_now, box_now
+
+
 def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, limits):
     P = r.positions
     C, T, _ = P.shape
-    b = env.bounds
     # Static: solids, seabed, domain box (the surface with a margin), from the rollout.
-    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
+    clear_now, alt_now, box_now = _static_now(env, state)
     need_c = min(cfg.hard_clearance, clear_now)
     # Above the seabed: the vehicle's altitude floor with a margin (its envelope), at
     # least the hard clearance — or not lower than now, for a vehicle already below.
     floor = max(cfg.hard_clearance, limits.altitude_floor + cfg.floor_margin)
     need_a = min(floor, alt_now)
-    box_now = min(
-        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
-    )
     least = r.least
     static = np.minimum(
         np.minimum(least[:, 0] - need_c, least[:, 1] - need_a), least[:, 2] - min(0.0, box_now)
@@ -315,11 +322,7 @@ def _contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safet
     contact-free; a vehicle already past a line is held to not going farther."""
     P = r.positions
     T = P.shape[1]
-    b = env.bounds
-    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
-    box_now = min(
-        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
-    )
+    clear_now, alt_now, box_now = _static_now(env, state)
     least = r.least
     contact = np.minimum(
         np.minimum(
