@@ -37,11 +37,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvfleet.mission._kernels import best_candidate, rollout_kernel, static_at
+from auvfleet.mission._kernels import best_candidate, rollout_kernel
 from auvfleet.mission._vectors import norm as _norm
 from auvfleet.mission.cooperation import Neighbour, trigger_band, window_held, window_now
 from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls, step_targets
 from auvfleet.mission.prediction import collision_probability
+from auvfleet.mission.slack import contact_slack as _contact_slack
+from auvfleet.mission.slack import slack as _slack
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 
 __all__ = [
@@ -244,101 +246,6 @@ def _roll(env, t: float, state: VehicleState, limits, targets, dt: float, steps:
         least,
     )
     return _Rollouts(targets, ctrl, pos, head, least)
-
-
-@dataclass
-class _Slack:
-    """Per candidate: how far inside each hard constraint its rollout stays (≥ 0 is ok)."""
-
-    static: np.ndarray
-    dynamic: np.ndarray
-    auv: np.ndarray
-    d_min: np.ndarray  # closest approach to anything, for C_obs [m]
-    d_dyn: np.ndarray  # dynamic safety distance of each candidate [m]
-
-    @property
-    def total(self) -> np.ndarray:
-        return np.minimum(np.minimum(self.static, self.dynamic), self.auv)
-
-
-def _static_now(env, state) -> tuple[float, float, float]:
-    """The vehicle's clearance to the solids, altitude and distance inside the domain's
-    walls (the floor and the four sides; not the surface) now [m]."""
-    clear_now, alt_now = static_at(np.asarray(state.position, np.float64), *env.kernel_arrays)
-    b = env.bounds
-    box_now = min(
-        float(np.min(state.position - b[:, 0])), float(np.min(b[:2, 1] - state.position[:2]))
-    )
-    return clear_now, alt_now, box_now
-
-
-def _slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, cfg, safety, limits):
-    P = r.positions
-    C, T, _ = P.shape
-    # Static: solids, seabed, domain box (the surface with a margin), from the rollout.
-    clear_now, alt_now, box_now = _static_now(env, state)
-    need_c = min(cfg.hard_clearance, clear_now)
-    # Above the seabed: the vehicle's altitude floor with a margin (its envelope), at
-    # least the hard clearance — or not lower than now, for a vehicle already below.
-    floor = max(cfg.hard_clearance, limits.altitude_floor + cfg.floor_margin)
-    need_a = min(floor, alt_now)
-    least = r.least
-    static = np.minimum(
-        np.minimum(least[:, 0] - need_c, least[:, 1] - need_a), least[:, 2] - min(0.0, box_now)
-    )
-    d_min = np.minimum(least[:, 0], least[:, 1])
-    # Moving obstacles: predicted centres, inflated by one σ of the prediction.
-    d_dyn = r.controls[..., 0].max(axis=1) * safety.t_resp + safety.delta_min
-    dynamic = np.full(C, np.inf)
-    seen = hazards.seen
-    if seen.any():
-        # Gap to the predicted surfaces less one σ, from the rollout kernel.
-        gap = least[:, 3]
-        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
-        d_now = state.speed * safety.t_resp + safety.delta_min
-        # A candidate may not close in on an obstacle that is already too near.
-        need = min(0.0, float(gap_now.min()) - d_now)
-        dynamic = (gap - d_dyn) - need
-        d_min = np.minimum(d_min, gap)
-    # Neighbours' announced rollouts.
-    auv = np.full(C, np.inf)
-    # The candidate's reaction distance v·t_resp on top of d_safe, as for obstacles: a
-    # vehicle that reaches d_safe at speed still closes in while it brakes.
-    reaction = r.controls[..., 0].max(axis=1) * safety.t_resp
-    for nb in neighbours:
-        d = _norm(P - nb.intent[None, :T]).min(axis=1)
-        d_now = float(_norm(nb.position - state.position))
-        want = safety.d_safe + (cfg.auv_margin if nb.holds else 0.0) + reaction
-        auv = np.minimum(auv, d - np.minimum(want, d_now))
-    return _Slack(static, dynamic, auv, d_min, d_dyn)
-
-
-def _contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safety, limits):
-    """Per candidate: how far its rollout stays from contact [m] — the lines the validator
-    judges a collision by, without the DWA's margins: a solid's surface, the vehicle's
-    altitude floor (the band's lower edge less its tolerance), the domain's walls (the
-    surface with its margin, as the rollout is bounded), a moving obstacle's predicted
-    surface inflated by σ, and d_safe from a neighbour's announced rollout. ≥ 0 is
-    contact-free; a vehicle already past a line is held to not going farther."""
-    P = r.positions
-    T = P.shape[1]
-    clear_now, alt_now, box_now = _static_now(env, state)
-    least = r.least
-    contact = np.minimum(
-        np.minimum(
-            least[:, 0] - min(0.0, clear_now), least[:, 1] - min(limits.altitude_floor, alt_now)
-        ),
-        least[:, 2] - min(0.0, box_now),
-    )
-    seen = hazards.seen
-    if seen.any():
-        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
-        contact = np.minimum(contact, least[:, 3] - min(0.0, float(gap_now.min())))
-    for nb in neighbours:
-        d = _norm(P - nb.intent[None, :T]).min(axis=1)
-        d_now = float(_norm(nb.position - state.position))
-        contact = np.minimum(contact, d - min(safety.d_safe, d_now))
-    return contact
 
 
 def _cooperative_ok(
