@@ -497,3 +497,47 @@ def test_a_recovery_keeps_farthest_from_contact_whatever_the_obstacles_safety_di
     best = contact(_recovery_candidates(env, state, limits, cfg).positions).max()
     chosen = contact(decision.rollout)
     assert chosen >= min(best, cfg.hard_clearance) - 1e-9
+
+
+# --- recovery: the least risk of contact with an uncertain obstacle -------------------------
+
+
+@pytest.mark.parametrize(
+    ("offset", "speed", "std_end"),
+    [(-8.0, 2.0, 30.0), (-10.0, 2.5, 40.0), (-6.0, 1.5, 20.0), (-8.0, 2.0, 15.0)],
+)
+def test_a_recovery_takes_the_least_risk_of_contact_with_an_uncertain_obstacle(
+    open_scene, offset, speed, std_end
+):
+    """An obstacle crosses the vehicle's course ahead, its prediction's σ growing to tens
+    of metres by the horizon's end (as a fast obstacle's does, predicted far ahead): its
+    inflated surface covers every rollout, so nothing is admissible, and the distance to
+    it is decided at the last step, where the prediction says least. The recovery must
+    take a candidate whose probability of contact (the obstacle's centre within its
+    radius, under the prediction's Gaussian error; an independent oracle with scipy's
+    non-central χ²) is within ``recovery_risk_tie`` of the least any candidate reaches
+    — and so keep clear of the predicted track, which ranking by the inflated surface
+    alone crossed 0.2–0.3 m from it."""
+    from scipy.stats import ncx2
+
+    scenario, env = open_scene
+    limits = VehicleLimits.from_auv(scenario.auvs[0])
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([40.0, 40.0, 25.0]), 0.0, speed=1.5)
+    radius = 2.0
+    steps = np.arange(1, cfg.horizon + 1) * DT
+    now = np.array([46.0, 40.0 + offset, 25.0])
+    centres = now + np.outer(steps, [0.0, speed, 0.0])
+    std = np.linspace(0.2, std_end, cfg.horizon)
+    hazards = dwa.Hazards(centres[:, None, :], std[:, None], np.array([radius]), now[None, :])
+    decision = _decide(env, state, limits, hazards, [], cfg)
+    assert decision.recovery and decision.admissible == 0
+
+    def risk(rollouts):  # (..., T, 3) → the largest probability of contact over the steps
+        d = np.linalg.norm(rollouts - centres, axis=-1)
+        return ncx2.cdf((radius / std) ** 2, 3, (d / std) ** 2).max(axis=-1)
+
+    least = risk(_recovery_candidates(env, state, limits, cfg).positions).min()
+    assert risk(decision.rollout) <= least * (1.0 + cfg.recovery_risk_tie) + 1e-6
+    gap = np.linalg.norm(decision.rollout - centres, axis=-1).min() - radius
+    assert gap >= 2.0

@@ -43,6 +43,8 @@ from auvfleet.mission.cooperation import Neighbour, trigger_band, window_held, w
 from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls, step_targets
 from auvfleet.mission.prediction import collision_probability
 from auvfleet.mission.slack import contact_slack as _contact_slack
+from auvfleet.mission.slack import fixed_contact_slack as _fixed_contact_slack
+from auvfleet.mission.slack import obstacle_risk as _obstacle_risk
 from auvfleet.mission.slack import slack as _slack
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
 
@@ -95,6 +97,9 @@ class DWAConfig:
     recovery_tie : float
         A recovery prefers braking and climbing unless another candidate keeps this much
         farther inside the hard constraints [m].
+    recovery_risk_tie : float
+        A recovery chooses among the candidates whose risk of contact with a moving
+        obstacle exceeds the least by at most this share of it.
     floor_margin : float
         Kept above the vehicle's altitude floor (``VehicleLimits.altitude_floor``) [m].
     band_hysteresis : float
@@ -120,6 +125,7 @@ class DWAConfig:
     theta_safe: float = math.radians(30.0)
     collision_threshold: float = 0.5
     recovery_tie: float = 0.5
+    recovery_risk_tie: float = 0.1
     floor_margin: float = 0.5
     band_hysteresis: float = 2.5
 
@@ -583,6 +589,14 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     )])  # fmt: skip
     rb = _roll(env, t, state, limits, targets, dt, cfg.horizon, cfg, hazards)
     slack = _slack(env, state, rb, hazards, neighbours, cfg, safety, limits)
+    # Out of contact with what is known (solids, the band's floor, the walls, the
+    # neighbours' announced rollouts) where any candidate is; then the least risk of
+    # contact with a moving obstacle, as the prediction's error puts it; then, among the
+    # candidates within the share recovery_risk_tie of that risk, contact first (below).
+    fixed = _fixed_contact_slack(env, state, rb, neighbours, safety, limits)
+    risk = np.where(fixed >= min(0.0, fixed.max()), _obstacle_risk(rb, hazards), np.inf)
+    least_risk = risk.min()
+    near_least = risk <= least_risk + max(cfg.recovery_risk_tie * least_risk, 1e-6)
     # Contact first: where some candidates keep hard_clearance from every solid, the
     # band's floor, the domain's walls, every moving obstacle and every neighbour's
     # d_safe, the choice is among them; else the one that keeps farthest from contact.
@@ -591,6 +605,7 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     # recoveries drove vehicles into solids.
     keep = np.minimum(_contact_slack(env, state, rb, hazards, neighbours, safety, limits),
                       cfg.hard_clearance)  # fmt: skip
+    keep = np.where(near_least, keep, -np.inf)
     if keep.max() >= cfg.hard_clearance:
         total = np.where(keep >= cfg.hard_clearance, slack.total, -np.inf)
     else:

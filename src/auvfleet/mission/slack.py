@@ -13,11 +13,19 @@ import numpy as np
 
 from auvfleet.mission._kernels import static_at
 from auvfleet.mission._vectors import norm as _norm
+from auvfleet.mission.prediction.risk import collision_probability
 
 if TYPE_CHECKING:
     from auvfleet.mission.dwa import Hazards, _Rollouts
 
-__all__ = ["Slack", "contact_slack", "slack", "static_now"]
+__all__ = [
+    "Slack",
+    "contact_slack",
+    "fixed_contact_slack",
+    "obstacle_risk",
+    "slack",
+    "static_now",
+]
 
 
 @dataclass
@@ -96,6 +104,17 @@ def contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safety
     surface with its margin, as the rollout is bounded), a moving obstacle's predicted
     surface inflated by σ, and d_safe from a neighbour's announced rollout. ≥ 0 is
     contact-free; a vehicle already past a line is held to not going farther."""
+    contact = fixed_contact_slack(env, state, r, neighbours, safety, limits)
+    seen = hazards.seen
+    if seen.any():
+        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
+        contact = np.minimum(contact, r.least[:, 3] - min(0.0, float(gap_now.min())))
+    return contact
+
+
+def fixed_contact_slack(env, state, r: _Rollouts, neighbours, safety, limits):
+    """:func:`contact_slack` over the lines that are known, not predicted: solids, the
+    altitude floor, the walls and the neighbours' announced rollouts [m]."""
     P = r.positions
     T = P.shape[1]
     clear_now, alt_now, box_now = static_now(env, state)
@@ -106,12 +125,30 @@ def contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safety
         ),
         least[:, 2] - min(0.0, box_now),
     )
-    seen = hazards.seen
-    if seen.any():
-        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
-        contact = np.minimum(contact, least[:, 3] - min(0.0, float(gap_now.min())))
     for nb in neighbours:
         d = _norm(P - nb.intent[None, :T]).min(axis=1)
         d_now = float(_norm(nb.position - state.position))
         contact = np.minimum(contact, d - min(safety.d_safe, d_now))
     return contact
+
+
+def obstacle_risk(r: _Rollouts, hazards: Hazards) -> np.ndarray:
+    """Per candidate: the largest probability, over the horizon's steps and the moving
+    obstacles in sight, that an obstacle's centre is within its radius of the rollout —
+    contact, under the prediction's isotropic Gaussian error (§4.3,
+    :func:`~auvfleet.mission.prediction.risk.collision_probability`); zeros without
+    obstacles in sight.
+
+    Unlike the distance to the predicted surface less σ, this weighs each step by how well
+    it is predicted: where σ grows to tens of metres at the horizon's end (a 4.8 m/s
+    obstacle predicted 37 s ahead), that step's inflated surface covers every rollout and
+    says nothing about which is safer, while the near steps still do.
+    """
+    seen = hazards.seen
+    C, T, _ = r.positions.shape
+    if not seen.any():
+        return np.zeros(C)
+    mu = hazards.positions[:T, seen]  # (T, n, 3)
+    std = hazards.std[:T, seen]
+    p = collision_probability(mu[None], std[None], r.positions[:, :, None, :], hazards.radii[seen])
+    return np.nan_to_num(p, nan=0.0).max(axis=(1, 2))
