@@ -573,11 +573,21 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     the path of an obstacle that is overtaking the vehicle is the worst thing to do).
 
     Candidates are the brake-and-climb rollouts over seven yaw rates and every sampled
-    target. Among those that keep ``hard_clearance`` from contact (:func:`_contact_slack`),
-    if any, the one whose rollout stays farthest inside the hard constraints wins, else
-    the one that keeps farthest from contact; the brake-and-climb set on near ties
-    (within ``recovery_tie`` metres). The choice may still be inadmissible: the caller logs the
-    recovery either way.
+    target. The choice is made in three rounds (docs/decisions.md, "Recovery"):
+
+    1. out of contact with the known lines — solids, the altitude floor, the walls, the
+       neighbours' d_safe (:func:`~auvfleet.mission.slack.fixed_contact_slack`) — where
+       any candidate is, else as near it as the best;
+    2. of those, the candidates whose risk of contact with a moving obstacle
+       (:func:`~auvfleet.mission.slack.obstacle_risk`) is within ``recovery_risk_tie`` of
+       the least;
+    3. of those, contact first: among the ones that keep ``hard_clearance`` from contact
+       (:func:`~auvfleet.mission.slack.contact_slack`, the obstacles' surfaces inflated
+       by σ included), if any, the one whose rollout stays farthest inside the hard
+       constraints wins, else the one that keeps farthest from contact; the
+       brake-and-climb set on near ties (within ``recovery_tie`` metres).
+
+    The choice may still be inadmissible: the caller logs the recovery either way.
     """
     w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * dt)
     w = float(np.clip(w_top, lo[2], hi[2]))

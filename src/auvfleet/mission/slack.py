@@ -136,8 +136,8 @@ def obstacle_risk(r: _Rollouts, hazards: Hazards) -> np.ndarray:
     """Per candidate: the largest probability, over the horizon's steps and the moving
     obstacles in sight, that an obstacle's centre is within its radius of the rollout —
     contact, under the prediction's isotropic Gaussian error (§4.3,
-    :func:`~auvfleet.mission.prediction.risk.collision_probability`); zeros without
-    obstacles in sight.
+    :func:`~auvfleet.mission.prediction.risk.collision_probability`; a NaN σ counts as
+    none, as in the inflation); zeros without obstacles in sight.
 
     Unlike the distance to the predicted surface less σ, this weighs each step by how well
     it is predicted: where σ grows to tens of metres at the horizon's end (a 4.8 m/s
@@ -149,6 +149,6 @@ def obstacle_risk(r: _Rollouts, hazards: Hazards) -> np.ndarray:
     if not seen.any():
         return np.zeros(C)
     mu = hazards.positions[:T, seen]  # (T, n, 3)
-    std = hazards.std[:T, seen]
+    std = np.nan_to_num(hazards.std[:T, seen], nan=0.0)  # no σ: as in the inflation
     p = collision_probability(mu[None], std[None], r.positions[:, :, None, :], hazards.radii[seen])
     return np.nan_to_num(p, nan=0.0).max(axis=(1, 2))
