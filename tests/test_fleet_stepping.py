@@ -95,6 +95,38 @@ def test_state_can_be_read_and_the_mission_restarted_between_steps(mission):
     assert_same_mission(sim.result(), expected)
 
 
+def test_a_watcher_sees_every_decision_and_changes_nothing(mission):
+    """``on_decision`` is called once per AUV under way per step, with the AUV's state
+    before the step, the step's hazards and the decision that moved it; the mission is the
+    same as without it."""
+    scenario, env, plan, expected = mission
+    sim = FleetSimulation(scenario, env, plan, seed=2)
+    seen = []
+
+    def watch(simulation, m, state, hazards, decision):
+        assert simulation is sim
+        seen.append((sim.steps, m, state.position.copy(), hazards.seen.copy(),
+                     decision.control.copy()))  # fmt: skip
+
+    sim.on_decision = watch
+    under_way = []
+    while not sim.done:
+        under_way.append([m for m, a in enumerate(sim.auvs) if not a.reached])
+        before = [a.position.copy() for a in sim.auvs]
+        k = sim.steps
+        sim.step()
+        now = [x for x in seen if x[0] == k]
+        assert [x[1] for x in sorted(now, key=lambda x: x[1])] == under_way[-1]
+        for _, m, position, _, control in now:
+            np.testing.assert_array_equal(position, before[m])
+            # The control applied is the decision's: its speed is the AUV's now (unless it
+            # arrived in the step, and stopped).
+            if not sim.auvs[m].reached:
+                assert sim.auvs[m].speed == pytest.approx(control[0], abs=1e-12)
+    assert any(x[3].any() for x in seen)  # the crosser was in sight at some decisions
+    assert_same_mission(sim.result(), expected)
+
+
 def test_energy_after_a_replan_is_counted_on_the_new_routes_segments():
     # The plan starts 15 m to the side of the AUV: it strays from its route at once
     # (replan_deviation 12 m) and re-plans; the new route's local goals get the columns

@@ -212,6 +212,11 @@ class FleetSimulation:
         The true state of the moving obstacles.
     metrics : MissionMetrics
     recorder : TraceRecorder
+    on_decision : callable or None
+        ``on_decision(simulation, m, state, hazards, decision)`` after each DWA decision
+        of AUV ``m`` from ``state`` (its :class:`VehicleState` before the step), with the
+        step's :class:`Hazards` and the :class:`Decision`: to watch the local planner
+        (``benchmarks/recovery_replay.py``). It must not change them. None by default.
 
     Notes
     -----
@@ -263,6 +268,7 @@ class FleetSimulation:
         else:
             headings = np.asarray(initial_headings, dtype=np.float64).reshape(self.fleet_size)
             self._headings = [float(h) for h in headings]
+        self.on_decision = None
         self.reset()
 
     @property
@@ -433,6 +439,8 @@ class FleetSimulation:
                 beyond=None if waiting else route.next_goal,
                 banded=auv.band,
             )
+            if self.on_decision is not None:
+                self.on_decision(self, m, st, hazards, decision)
             if decision.recovery:
                 self.metrics.recoveries[m] += 1
                 self.metrics.log(self.t, m, "recovery")

@@ -1,0 +1,205 @@
+"""What a DWA recovery ranks its candidates by (mission/slack.py, docs/decisions.md
+"Recovery"): the distance to contact — a solid's surface, the altitude floor, the domain's
+walls, a moving obstacle's predicted surface inflated by σ, d_safe from a neighbour's
+announced rollout, each held to "no farther" for a vehicle already past it — and the
+probability of contact with a moving obstacle.
+
+An independent numpy/scipy oracle measures the candidates' rollouts (the positions the
+rollout kernel returns); each case puts the vehicle near one line only, so that it binds
+for every candidate, once with the vehicle outside the line and once already past it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.stats import ncx2
+
+from auvfleet.mission import dwa
+from auvfleet.mission.cooperation import Neighbour
+from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls
+from auvfleet.mission.slack import contact_slack, fixed_contact_slack, obstacle_risk
+from auvfleet.mission.vehicle import VehicleLimits, VehicleState
+from test_dwa_margins import DT, SAFETY, SCENE, SOLIDS, _env, _solid_clearance
+
+SEABED = 2.0  # the flat seabed of SCENE [m]
+FLOOR = 3.0  # the vehicle's altitude floor in these tests [m]
+
+
+@pytest.fixture(scope="module")
+def scene():
+    scenario, env = _env(SCENE + SOLIDS)
+    limits = dataclasses.replace(VehicleLimits.from_auv(scenario.auvs[0]), altitude_floor=FLOOR)
+    return scenario, env, limits
+
+
+def _rollouts(env, state, limits, hazards, cfg):
+    """A recovery's candidates (a spread of targets over the window) rolled out."""
+    lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
+    targets = sample_controls(lo, hi, cfg.samples, 5, cfg.yaw_resolution, (0.0, 1.0, 2.0), (0.0,))
+    return dwa._roll(env, 0.0, state, limits, targets, DT, cfg.horizon, cfg, hazards)
+
+
+def _box_inside(points, bounds, top):
+    lo, hi = bounds[:, 0], np.array([bounds[0, 1], bounds[1, 1], top])
+    return np.minimum(points - lo, hi - points).min(axis=-1)
+
+
+def _oracle(scenario, env, state, P, cfg, obstacle=None, neighbour=None):
+    """Distance to contact of each rollout P (C, T, 3) [m], and that of the known lines
+    alone: the least over the steps of each line's distance, less the vehicle's own where
+    it is already past the line."""
+    p = state.position
+    clear = _solid_clearance(scenario, P).min(axis=1)
+    clear_now = float(_solid_clearance(scenario, p[None])[0])
+    alt = (P[..., 2] - SEABED).min(axis=1)
+    alt_now = p[2] - SEABED
+    b = env.bounds
+    box = _box_inside(P, b, max(b[2, 1] - cfg.surface_margin, p[2])).min(axis=1)
+    box_now = min(float(np.min(p - b[:, 0])), float(np.min(b[:2, 1] - p[:2])))
+    fixed = np.minimum.reduce(
+        [clear - min(0.0, clear_now), alt - min(FLOOR, alt_now), box - min(0.0, box_now)]
+    )
+    if neighbour is not None:
+        d = np.linalg.norm(P - neighbour.intent[None], axis=-1).min(axis=1)
+        d_now = float(np.linalg.norm(neighbour.position - p))
+        fixed = np.minimum(fixed, d - min(SAFETY.d_safe, d_now))
+    contact = fixed
+    if obstacle is not None:
+        centres, radius, std = obstacle
+        gap = (np.linalg.norm(P - centres[None], axis=-1) - radius - std).min(axis=1)
+        gap_now = float(np.linalg.norm(centres[0] - p) - radius)
+        contact = np.minimum(contact, gap - min(0.0, gap_now))
+    return contact, fixed
+
+
+def _obstacle(centre, velocity, radius, std, steps, now=None):
+    k = np.arange(1, steps + 1)[:, None] * DT
+    centres = np.asarray(centre, float) + k * np.asarray(velocity, float)
+    now = centres[0] if now is None else np.asarray(now, float)
+    hazards = dwa.Hazards(
+        centres[:, None, :].copy(), np.full((steps, 1), std), np.array([radius]), now[None, :]
+    )
+    return hazards, (centres, radius, std)
+
+
+# (position, heading): near one line each, outside it and already past it.
+CASES = {
+    "solid, outside": ((44.0, 45.5, 25.0), 0.0),  # 2.5 m short of the near cylinder
+    "solid, inside": ((49.0, 44.0, 25.0), 0.0),  # 1 m inside it
+    "floor, above": ((20.0, 20.0, 5.5), 0.0),  # 0.5 m above the floor
+    "floor, below": ((20.0, 20.0, 4.0), 0.0),  # 1 m below it
+    "wall, inside": ((1.5, 20.0, 25.0), np.pi),  # 1.5 m from the west wall, heading for it
+    "wall, outside": ((-1.0, 20.0, 25.0), np.pi),  # 1 m beyond it
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_the_distance_to_contact_of_solids_floor_and_walls(scene, case):
+    scenario, env, limits = scene
+    cfg = dwa.DWAConfig()
+    position, heading = CASES[case]
+    state = VehicleState(np.array(position), heading, speed=1.0)
+    r = _rollouts(env, state, limits, dwa.Hazards.none(cfg.horizon), cfg)
+    contact, fixed = _oracle(scenario, env, state, r.positions, cfg)
+    none = dwa.Hazards.none(cfg.horizon)
+    got = contact_slack(env, state, r, none, [], SAFETY, limits)
+    np.testing.assert_allclose(got, contact, atol=1e-9)
+    np.testing.assert_allclose(fixed_contact_slack(env, state, r, [], SAFETY, limits), fixed,
+                               atol=1e-9)  # fmt: skip
+    # The line is near (every other is 10 m away or more) and the candidates differ on it.
+    assert contact.max() < 3.0 and np.ptp(contact) > 0.05
+
+
+@pytest.mark.parametrize("gap_now", [3.0, -0.5])
+def test_the_distance_to_contact_of_a_moving_obstacle(scene, gap_now):
+    scenario, env, limits = scene
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.0)
+    radius, std = 1.5, 0.4
+    # Coming at the vehicle head-on from gap_now + radius ahead, at 0.5 m/s.
+    start = state.position + np.array([radius + gap_now + 0.25, 0.0, 0.0])
+    now = state.position + np.array([radius + gap_now, 0.0, 0.0])
+    hazards, obstacle = _obstacle(start, (-0.5, 0.0, 0.0), radius, std, cfg.horizon, now=now)
+    r = _rollouts(env, state, limits, hazards, cfg)
+    contact, fixed = _oracle(scenario, env, state, r.positions, cfg, obstacle=obstacle)
+    np.testing.assert_allclose(contact_slack(env, state, r, hazards, [], SAFETY, limits), contact,
+                               atol=1e-9)  # fmt: skip
+    # The obstacle is what binds; the known lines alone leave the vehicle far from contact.
+    np.testing.assert_allclose(fixed_contact_slack(env, state, r, [], SAFETY, limits), fixed,
+                               atol=1e-9)  # fmt: skip
+    assert fixed.min() > contact.max()
+
+
+@pytest.mark.parametrize("d_now", [7.0, 3.5])
+def test_the_distance_to_contact_of_a_neighbours_announced_rollout(scene, d_now):
+    scenario, env, limits = scene
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.0)
+    # A neighbour d_now ahead, announcing it comes back towards the vehicle at 0.5 m/s.
+    k = np.arange(1, cfg.horizon + 1)[:, None] * DT
+    here = state.position + np.array([d_now, 0.0, 0.0])
+    intent = here + k * np.array([-0.5, 0.0, 0.0])
+    neighbour = Neighbour("b", here, np.array([-0.5, 0.0, 0.0]), intent, holds=True)
+    r = _rollouts(env, state, limits, dwa.Hazards.none(cfg.horizon), cfg)
+    contact, fixed = _oracle(scenario, env, state, r.positions, cfg, neighbour=neighbour)
+    none = dwa.Hazards.none(cfg.horizon)
+    np.testing.assert_allclose(contact_slack(env, state, r, none, [neighbour], SAFETY, limits),
+                               contact, atol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(fixed_contact_slack(env, state, r, [neighbour], SAFETY, limits),
+                               fixed, atol=1e-9)  # fmt: skip
+    assert contact.max() < 3.0 and np.ptp(contact) > 0.05
+
+
+def _risk_oracle(P, centres, radius, std):
+    """Largest probability over the steps that the centre N(μ, σ²I) is within radius."""
+    d = np.linalg.norm(P - centres[None], axis=-1)
+    if std == 0.0:
+        return (d <= radius).astype(float).max(axis=1)
+    return ncx2.cdf((radius / std) ** 2, 3, (d / std) ** 2).max(axis=1)
+
+
+@pytest.mark.parametrize("std", [0.5, 2.0, 0.0])
+def test_the_risk_of_contact_is_the_largest_probability_over_steps_and_obstacles(scene, std):
+    _, env, limits = scene
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.0)
+    steps = cfg.horizon
+    # Two obstacles crossing ahead, one to the left, one to the right, and a third that
+    # nobody sees (NaN now) sitting on the vehicle's course.
+    a, oa = _obstacle(state.position + np.array([3.0, -4.0, 0.0]), (0.0, 1.0, 0.0), 1.0, std, steps)
+    b, ob = _obstacle(state.position + np.array([4.0, 4.0, 0.0]), (0.0, -1.0, 0.0), 1.5, std, steps)
+    unseen = state.position + np.array([2.0, 0.0, 0.0])
+    hazards = dwa.Hazards(
+        positions=np.concatenate(
+            [a.positions, b.positions, np.broadcast_to(unseen, (steps, 1, 3))], axis=1
+        ),
+        std=np.concatenate([a.std, b.std, np.zeros((steps, 1))], axis=1),
+        radii=np.array([1.0, 1.5, 3.0]),
+        now=np.vstack([a.now, b.now, np.full((1, 3), np.nan)]),
+    )
+    r = _rollouts(env, state, limits, hazards, cfg)
+    want = np.maximum(_risk_oracle(r.positions, *oa), _risk_oracle(r.positions, *ob))
+    np.testing.assert_allclose(obstacle_risk(r, hazards), want, atol=1e-9)
+    assert want.min() < 0.5 * want.max()  # the candidates differ
+    # No obstacle in sight: no risk.
+    assert not obstacle_risk(r, dwa.Hazards.none(steps)).any()
+
+
+def test_a_seen_obstacle_without_a_forecast_or_a_sigma(scene):
+    """A NaN σ counts as none (as in the inflation): contact is then certain or not; a
+    seen obstacle whose predicted centres are NaN adds no risk."""
+    _, env, limits = scene
+    cfg = dwa.DWAConfig()
+    state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.0)
+    steps = cfg.horizon
+    ahead = state.position + np.array([3.0, 0.0, 0.0])
+    hazards, (centres, radius, _) = _obstacle(ahead, (0.0, 0.0, 0.0), 1.0, np.nan, steps)
+    r = _rollouts(env, state, limits, hazards, cfg)
+    want = _risk_oracle(r.positions, centres, radius, 0.0)
+    np.testing.assert_array_equal(obstacle_risk(r, hazards), want)
+    assert want.min() == 0.0 and want.max() == 1.0
+    lost = dataclasses.replace(hazards, positions=np.full_like(hazards.positions, np.nan))
+    assert not obstacle_risk(r, lost).any()
