@@ -154,9 +154,11 @@ def test_the_distance_to_contact_of_a_neighbours_announced_rollout(scene, d_now)
 
 
 def _risk_oracle(P, centres, radius, std):
-    """Largest probability over the steps that the centre N(μ, σ²I) is within radius."""
+    """Largest probability over the steps that the centre N(μ, σ²I) is within radius (σ
+    a number or one per step; σ = 0: contact or not)."""
     d = np.linalg.norm(P - centres[None], axis=-1)
-    if std == 0.0:
+    std = np.broadcast_to(np.asarray(std, float), d.shape[1:])
+    if not std.any():
         return (d <= radius).astype(float).max(axis=1)
     return ncx2.cdf((radius / std) ** 2, 3, (d / std) ** 2).max(axis=1)
 
@@ -203,3 +205,134 @@ def test_a_seen_obstacle_without_a_forecast_or_a_sigma(scene):
     assert want.min() == 0.0 and want.max() == 1.0
     lost = dataclasses.replace(hazards, positions=np.full_like(hazards.positions, np.nan))
     assert not obstacle_risk(r, lost).any()
+
+
+# --- the recovery's choice --------------------------------------------------------------------
+
+
+def _candidates(env, state, limits, hazards, cfg):
+    """The recovery's candidate targets, by its documented rule: brake and climb (speed 0,
+    the climb rate that reaches the surface margin at the horizon's end, clipped to the
+    window) over seven yaw rates spanning the window, then the window's samples with the
+    cruise and top speeds and a zero yaw rate; rolled out."""
+    lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
+    w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * DT)
+    omegas = np.linspace(lo[1], hi[1], 7)
+    brake = np.stack([np.zeros(7), omegas, np.full(7, min(max(w_top, lo[2]), hi[2]))], axis=1)
+    sampled = sample_controls(
+        lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution,
+        extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
+    )  # fmt: skip
+    targets = np.concatenate([brake, sampled])
+    return dwa._roll(env, 0.0, state, limits, targets, DT, cfg.horizon, cfg, hazards), 7
+
+
+def _expected_choice(scenario, env, state, limits, hazards, obstacles, neighbours, cfg):
+    """Index of the candidate the recovery must take, and the round that decided: (1) out of
+    contact with the known lines where any candidate is; (2) within recovery_risk_tie of
+    the least risk of contact with a moving obstacle; (3) contact first — among those
+    keeping hard_clearance from contact, the largest slack over the hard constraints, else
+    the largest distance to contact; brake and climb unless another candidate is more
+    than recovery_tie better."""
+    r, n_brake = _candidates(env, state, limits, hazards, cfg)
+    P = r.positions
+    contact, fixed = _oracle(scenario, env, state, P, cfg)
+    for nb in neighbours:
+        _, fixed_nb = _oracle(scenario, env, state, P, cfg, neighbour=nb)
+        fixed = np.minimum(fixed, fixed_nb)
+    contact = fixed.copy()
+    risk = np.zeros(P.shape[0])
+    for centres, radius, std in obstacles:
+        gap = (np.linalg.norm(P - centres[None], axis=-1) - radius - std).min(axis=1)
+        gap_now = float(np.linalg.norm(centres[0] - state.position) - radius)
+        contact = np.minimum(contact, gap - min(0.0, gap_now))
+        risk = np.maximum(risk, _risk_oracle(P, centres, radius, std))
+    risk = np.where(fixed >= min(0.0, fixed.max()), risk, np.inf)
+    near = risk <= risk.min() + max(cfg.recovery_risk_tie * risk.min(), 1e-6)
+    keep = np.where(near, np.minimum(contact, cfg.hard_clearance), -np.inf)
+    slack = dwa._slack(env, state, r, hazards, neighbours, cfg, SAFETY, limits).total
+    if keep.max() >= cfg.hard_clearance:
+        score = np.where(keep >= cfg.hard_clearance, slack, -np.inf)
+    else:
+        score = keep
+    brake, best = int(np.argmax(score[:n_brake])), int(np.argmax(score))
+    chosen = best if score[best] > score[brake] + cfg.recovery_tie else brake
+    decided = "risk" if not near.all() else "contact"
+    return r, chosen, decided
+
+
+def _cloud(centre, spacing, radius, hole_xy, hole, steps, std=0.0, top=np.inf, extent=12.0):
+    """Obstacles on a grid within ``extent`` of ``centre`` holding still, none within
+    ``hole`` of ``hole_xy`` horizontally nor above ``top``, far away now."""
+    g = np.arange(-extent, extent + 0.5 * spacing, spacing)
+    cloud = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3) + centre
+    cloud = cloud[(np.hypot(*(cloud[:, :2] - hole_xy).T) > hole) & (cloud[:, 2] <= top)]
+    n = cloud.shape[0]
+    hazards = dwa.Hazards(np.broadcast_to(cloud, (steps, n, 3)).copy(), np.full((steps, n), std),
+                          np.full(n, radius), cloud + 100.0)  # fmt: skip
+    return hazards, [(np.broadcast_to(c, (steps, 3)), radius, std) for c in cloud]
+
+
+def _recovery_scene(name, scenario, env, limits, cfg):
+    """(state, limits, hazards, obstacles for the oracle, neighbours) of each case."""
+    steps = cfg.horizon
+    if name == "solids and a cloud":  # contact first: the cylinder against the cloud
+        state = VehicleState(np.array([44.0, 45.5, 25.0]), 0.0, speed=1.5)
+        hazards, obstacles = _cloud(state.position, 2.0, 0.5, (49.0, 45.5), 5.0, steps)
+        return state, limits, hazards, obstacles, []
+    if name == "an uncertain crosser":  # the risk decides
+        state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.5)
+        hazards, obstacle = _obstacle(state.position + np.array([6.0, -8.0, 0.0]),
+                                      (0.0, 2.0, 0.0), 2.0, 0.0, steps)  # fmt: skip
+        std = np.linspace(0.2, 30.0, steps)[:, None]
+        hazards = dataclasses.replace(hazards, std=std)
+        return state, limits, hazards, [(obstacle[0], 2.0, std[:, 0])], []
+    if name == "under the surface":  # brake and climb, the climb rate clipped
+        slow = dataclasses.replace(limits, max_vertical_speed=0.3)
+        # Obstacles all round at its depth and below, none above: climbing is the way out.
+        state = VehicleState(np.array([20.0, 20.0, 48.5]), 0.3, speed=0.5)
+        hazards, obstacles = _cloud(state.position, 1.0, 0.4, (20.0, 20.0), 0.0, steps,
+                                    top=state.position[2], extent=6.0)  # fmt: skip
+        return state, slow, hazards, obstacles, []
+    if name == "a neighbour head-on":  # the neighbour's d_safe among the known lines
+        state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.5)
+        k = np.arange(1, steps + 1)[:, None] * DT
+        here = state.position + np.array([6.0, 0.5, 0.0])
+        nb = Neighbour("b", here, np.array([-1.5, 0.0, 0.0]), here + k * np.array([-1.5, 0, 0]),
+                       holds=True)  # fmt: skip
+        hazards, obstacles = _cloud(state.position, 2.5, 0.5, (20.0, 26.0), 3.0, steps)
+        return state, limits, hazards, obstacles, [nb]
+    raise KeyError(name)
+
+
+RECOVERIES = [
+    "solids and a cloud",
+    "an uncertain crosser",
+    "under the surface",
+    "a neighbour head-on",
+]
+
+
+@pytest.mark.parametrize("name", RECOVERIES)
+def test_a_recovery_takes_the_candidate_its_rule_names(scene, name):
+    """Nothing admissible: ``dwa_step`` recovers, and its control and rollout are those of
+    the candidate an independent oracle of the documented rule names."""
+    scenario, env, limits = scene
+    cfg = dwa.DWAConfig()
+    state, limits, hazards, obstacles, neighbours = _recovery_scene(
+        name, scenario, env, limits, cfg
+    )
+    goal = state.position + np.array([30.0, 0.0, 0.0])
+    decision = dwa.dwa_step(env, 0.0, state, limits, goal, hazards, neighbours, cfg, SAFETY,
+                            dt=DT, progress=0.2)  # fmt: skip
+    assert decision.recovery and decision.admissible == 0
+    r, chosen, decided = _expected_choice(
+        scenario, env, state, limits, hazards, obstacles, neighbours, cfg
+    )
+    np.testing.assert_array_equal(decision.control, r.first[chosen])
+    np.testing.assert_array_equal(decision.rollout, r.positions[chosen])
+    if name == "an uncertain crosser":
+        assert decided == "risk"
+    if name == "under the surface":
+        assert chosen < 7  # a brake-and-climb candidate, climbing at w_top
+        assert 0.0 < r.controls[chosen, -1, 2] < limits.max_vertical_speed
