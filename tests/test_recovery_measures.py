@@ -287,13 +287,41 @@ def _recovery_scene(name, scenario, env, limits, cfg):
         std = np.linspace(0.2, 30.0, steps)[:, None]
         hazards = dataclasses.replace(hazards, std=std)
         return state, limits, hazards, [(obstacle[0], 2.0, std[:, 0])], []
-    if name == "under the surface":  # brake and climb, the climb rate clipped
+    if name in ("under the surface", "the climb clipped"):  # brake and climb
+        # Obstacles all round at its depth and below, none above: climbing is the way out;
+        # 1 m under the surface margin the climb rate that reaches it is 0.2 m/s, 2 m under
+        # it 0.4 m/s, beyond the vehicle's 0.3 m/s.
         slow = dataclasses.replace(limits, max_vertical_speed=0.3)
-        # Obstacles all round at its depth and below, none above: climbing is the way out.
-        state = VehicleState(np.array([20.0, 20.0, 48.5]), 0.3, speed=0.5)
+        z = 48.5 if name == "under the surface" else 47.5
+        state = VehicleState(np.array([20.0, 20.0, z]), 0.3, speed=1.5)
         hazards, obstacles = _cloud(state.position, 1.0, 0.4, (20.0, 20.0), 0.0, steps,
                                     top=state.position[2], extent=6.0)  # fmt: skip
         return state, slow, hazards, obstacles, []
+    if name == "keepers in a ring":  # contact first: the slack among the keepers
+        state = VehicleState(np.array([43.0, 45.5, 25.0]), 0.0, speed=1.5)
+        a = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
+        a = a[np.abs(np.angle(np.exp(1j * a))) > 0.6]  # open towards the near cylinder
+        ring = np.stack([5.0 * np.cos(a), 5.0 * np.sin(a), np.zeros(a.size)], axis=1)
+        ring = state.position + np.vstack([ring, [[0.0, 0.0, 5.0], [0.0, 0.0, -5.0]]])
+        n = ring.shape[0]
+        hazards = dwa.Hazards(np.broadcast_to(ring, (steps, n, 3)).copy(), np.zeros((steps, n)),
+                              np.full(n, 0.5), ring + 100.0)  # fmt: skip
+        return (
+            state,
+            limits,
+            hazards,
+            [(np.broadcast_to(c, (steps, 3)), 0.5, 0.0) for c in ring],
+            [],
+        )
+    if name == "a solid before the risk":  # the known lines gate the risk
+        # An uncertain obstacle overtaking from behind: the least risk is ahead, in the
+        # near cylinder.
+        state = VehicleState(np.array([44.0, 45.5, 25.0]), 0.0, speed=1.5)
+        hazards, obstacle = _obstacle(state.position + np.array([-2.0, 1.0, 0.0]),
+                                      (2.0, 0.0, 0.0), 1.5, 0.0, steps)  # fmt: skip
+        std = np.linspace(0.2, 2.0, steps)[:, None]
+        hazards = dataclasses.replace(hazards, std=std)
+        return state, limits, hazards, [(obstacle[0], 1.5, std[:, 0])], []
     if name == "a neighbour head-on":  # the neighbour's d_safe among the known lines
         state = VehicleState(np.array([20.0, 20.0, 25.0]), 0.0, speed=1.5)
         k = np.arange(1, steps + 1)[:, None] * DT
@@ -307,8 +335,11 @@ def _recovery_scene(name, scenario, env, limits, cfg):
 
 RECOVERIES = [
     "solids and a cloud",
+    "keepers in a ring",
     "an uncertain crosser",
+    "a solid before the risk",
     "under the surface",
+    "the climb clipped",
     "a neighbour head-on",
 ]
 
@@ -333,6 +364,15 @@ def test_a_recovery_takes_the_candidate_its_rule_names(scene, name):
     np.testing.assert_array_equal(decision.rollout, r.positions[chosen])
     if name == "an uncertain crosser":
         assert decided == "risk"
-    if name == "under the surface":
-        assert chosen < 7  # a brake-and-climb candidate, climbing at w_top
-        assert 0.0 < r.controls[chosen, -1, 2] < limits.max_vertical_speed
+    if name == "keepers in a ring":  # some keep clear, and the slack chose among them
+        assert 0 < chosen
+    if name == "a solid before the risk":
+        _, fixed = _oracle(scenario, env, state, r.positions, cfg)
+        risk = _risk_oracle(r.positions, obstacles[0][0], 1.5, obstacles[0][2])
+        assert fixed[chosen] >= 0.0 and risk[fixed < 0.0].min() < risk[chosen]
+    if name in ("under the surface", "the climb clipped"):
+        assert chosen < 7  # a brake-and-climb candidate, at the climb rate that reaches
+        # the surface margin, or the vehicle's limit
+        w_top = 0.2 if name == "under the surface" else limits.max_vertical_speed
+        assert r.controls[chosen, -1, 2] == pytest.approx(w_top)
+        assert 0 < chosen < 6  # a yaw rate inside the window
