@@ -228,6 +228,28 @@ def test_a_vehicle_ahead_of_a_faster_neighbour_keeps_the_window_where_its_target
     assert admissible[chosen] and keeps[chosen] and held[chosen]
 
 
+def test_the_window_where_the_target_is_held_is_judged_at_the_horizons_end(open_scene):
+    """A sluggish vehicle (0.1 m/s², 0.3 rad/s²) is still changing speed and yaw rate at the
+    horizon's last step: the held window is judged on that step's control and heading,
+    which for some candidates gives another verdict than the step before."""
+    scenario, env = open_scene
+    limits = dataclasses.replace(
+        VehicleLimits.from_auv(scenario.auvs[0]), max_accel=0.1, max_yaw_rate=2.0,
+        max_yaw_accel=0.3,
+    )  # fmt: skip
+    cfg = dwa.DWAConfig()
+    state = _state()
+    offset, velocity = _polar(8.0, 60.0), _polar(0.41, 17.2)
+    intent = START + offset + velocity * DT * np.arange(1, cfg.horizon + 1)[:, None]
+    nb = dwa.Neighbour("b", START + offset, velocity, intent, holds=True)
+    r, _ = _candidates(env, state, limits, dwa.Hazards.none(cfg.horizon), [nb], cfg)
+    assert np.any(np.abs(r.controls[:, -1] - r.controls[:, -2]).max(axis=1) > 1e-3)
+    held = dwa._held_window_ok(r, [nb], limits, SAFETY, DT, cfg.theta_safe)
+    np.testing.assert_array_equal(held, _held_oracle(r, nb, limits, cfg.theta_safe))
+    before = dataclasses.replace(r, controls=r.controls[:, :-1], headings=r.headings[:, :-1])
+    assert np.any(_held_oracle(before, nb, limits, cfg.theta_safe) != held)
+
+
 def test_a_neighbour_at_the_same_point_leaves_the_window_open(open_scene):
     # No line of sight to close along: the window rejects nothing (and turns nothing NaN).
     scenario, env = open_scene

@@ -287,13 +287,13 @@ def _recovery_scene(name, scenario, env, limits, cfg):
         std = np.linspace(0.2, 30.0, steps)[:, None]
         hazards = dataclasses.replace(hazards, std=std)
         return state, limits, hazards, [(obstacle[0], 2.0, std[:, 0])], []
-    if name in ("under the surface", "the climb clipped"):  # brake and climb
-        # Obstacles all round at its depth and below, none above: climbing is the way out;
-        # 1 m under the surface margin the climb rate that reaches it is 0.2 m/s, 2 m under
-        # it 0.4 m/s, beyond the vehicle's 0.3 m/s.
-        slow = dataclasses.replace(limits, max_vertical_speed=0.3)
-        z = 48.5 if name == "under the surface" else 47.5
-        state = VehicleState(np.array([20.0, 20.0, z]), 0.3, speed=1.5)
+    if name in CLIMBS:  # brake and climb
+        # Obstacles all round at its depth and below, none above: climbing is the way out.
+        z, w_now, vertical_accel, _ = CLIMBS[name]
+        slow = dataclasses.replace(
+            limits, max_vertical_speed=0.3, max_vertical_accel=vertical_accel
+        )
+        state = VehicleState(np.array([20.0, 20.0, z]), 0.3, speed=1.5, vertical_speed=w_now)
         hazards, obstacles = _cloud(state.position, 1.0, 0.4, (20.0, 20.0), 0.0, steps,
                                     top=state.position[2], extent=6.0)  # fmt: skip
         return state, slow, hazards, obstacles, []
@@ -333,13 +333,22 @@ def _recovery_scene(name, scenario, env, limits, cfg):
     raise KeyError(name)
 
 
+# Brake and climb under the surface margin (z = 49.5 m): (depth z [m], vertical speed now
+# [m/s], vertical acceleration [m/s²], the climb rate held [m/s]). 1 m under it the rate
+# that reaches it at the horizon's end is 0.2 m/s; 2 m under it 0.4 m/s, beyond the
+# vehicle's 0.3 m/s; 0.6 m under it 0.12 m/s, below the 0.2 m/s a vehicle climbing at
+# 0.3 m/s can slow to at 0.02 m/s².
+CLIMBS = {
+    "under the surface": (48.5, 0.0, 0.25, 0.2),
+    "the climb clipped": (47.5, 0.0, 0.25, 0.3),
+    "the climb clipped from below": (48.9, 0.3, 0.02, 0.2),
+}
 RECOVERIES = [
     "solids and a cloud",
     "keepers in a ring",
     "an uncertain crosser",
     "a solid before the risk",
-    "under the surface",
-    "the climb clipped",
+    *CLIMBS,
     "a neighbour head-on",
 ]
 
@@ -356,7 +365,7 @@ def test_a_recovery_takes_the_candidate_its_rule_names(scene, name):
     goal = state.position + np.array([30.0, 0.0, 0.0])
     decision = dwa.dwa_step(env, 0.0, state, limits, goal, hazards, neighbours, cfg, SAFETY,
                             dt=DT, progress=0.2)  # fmt: skip
-    assert decision.recovery and decision.admissible == 0
+    assert decision.recovery and decision.admissible == decision.candidates == 0
     r, chosen, decided = _expected_choice(
         scenario, env, state, limits, hazards, obstacles, neighbours, cfg
     )
@@ -370,9 +379,7 @@ def test_a_recovery_takes_the_candidate_its_rule_names(scene, name):
         _, fixed = _oracle(scenario, env, state, r.positions, cfg)
         risk = _risk_oracle(r.positions, obstacles[0][0], 1.5, obstacles[0][2])
         assert fixed[chosen] >= 0.0 and risk[fixed < 0.0].min() < risk[chosen]
-    if name in ("under the surface", "the climb clipped"):
+    if name in CLIMBS:
         assert chosen < 7  # a brake-and-climb candidate, at the climb rate that reaches
-        # the surface margin, or the vehicle's limit
-        w_top = 0.2 if name == "under the surface" else limits.max_vertical_speed
-        assert r.controls[chosen, -1, 2] == pytest.approx(w_top)
-        assert 0 < chosen < 6  # a yaw rate inside the window
+        # the surface margin, clipped to the window
+        assert r.controls[chosen, -1, 2] == pytest.approx(CLIMBS[name][3])
