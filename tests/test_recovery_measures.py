@@ -151,6 +151,10 @@ def test_the_distance_to_contact_of_a_neighbours_announced_rollout(scene, d_now)
     np.testing.assert_allclose(fixed_contact_slack(env, state, r, [neighbour], SAFETY, limits),
                                fixed, atol=1e-9)  # fmt: skip
     assert contact.max() < 3.0 and np.ptp(contact) > 0.05
+    # Fewer candidates than steps: the neighbour's rollout is still read over the horizon.
+    few = dataclasses.replace(r, positions=r.positions[:3], least=r.least[:3])
+    np.testing.assert_allclose(fixed_contact_slack(env, state, few, [neighbour], SAFETY, limits),
+                               fixed[:3], atol=1e-9)  # fmt: skip
 
 
 def _risk_oracle(P, centres, radius, std):
