@@ -1,7 +1,9 @@
 """How far each DWA candidate's rollout stays inside the hard constraints
-(:func:`slack`), and from contact — the lines the validator judges a collision by
-(:func:`contact_slack`, what a recovery ranks by). Used by :mod:`auvfleet.mission.dwa`;
-docs/decisions.md, "Safety is a constraint" and "Recovery".
+(:func:`slack`), and what a recovery ranks the candidates by: the distance from contact —
+the lines the validator judges a collision by (:func:`contact_slack`; the known ones alone,
+:func:`fixed_contact_slack`) — and the probability of contact with a moving obstacle
+(:func:`obstacle_risk`). Used by :mod:`auvfleet.mission.dwa`; docs/decisions.md, "Safety is
+a constraint" and "Recovery".
 """
 
 from __future__ import annotations
