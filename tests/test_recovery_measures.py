@@ -232,7 +232,7 @@ def _candidates(env, state, limits, hazards, cfg):
 
 
 def _expected_choice(scenario, env, state, limits, hazards, obstacles, neighbours, cfg):
-    """Index of the candidate the recovery must take, and the round that decided: (1) out of
+    """The candidates, the index of the one the recovery must take, and what decided: (1) out of
     contact with the known lines where any candidate is; (2) within recovery_risk_tie of
     the least risk of contact with a moving obstacle; (3) contact first — among those
     keeping hard_clearance from contact, the largest slack over the hard constraints, else
@@ -261,8 +261,9 @@ def _expected_choice(scenario, env, state, limits, hazards, obstacles, neighbour
         score = keep
     brake, best = int(np.argmax(score[:n_brake])), int(np.argmax(score))
     chosen = best if score[best] > score[brake] + cfg.recovery_tie else brake
-    decided = "risk" if not near.all() else "contact"
-    return r, chosen, decided
+    # What decided: whether the risk narrowed the choice, whether some kept clear.
+    how = {"risk": not near.all(), "keepers": keep.max() >= cfg.hard_clearance}
+    return r, chosen, how
 
 
 def _cloud(centre, spacing, radius, hole_xy, hole, steps, std=0.0, top=np.inf, extent=12.0):
@@ -301,22 +302,18 @@ def _recovery_scene(name, scenario, env, limits, cfg):
         hazards, obstacles = _cloud(state.position, 1.0, 0.4, (20.0, 20.0), 0.0, steps,
                                     top=state.position[2], extent=6.0)  # fmt: skip
         return state, slow, hazards, obstacles, []
-    if name == "keepers in a ring":  # contact first: the slack among the keepers
-        state = VehicleState(np.array([43.0, 45.5, 25.0]), 0.0, speed=1.5)
-        a = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
-        a = a[np.abs(np.angle(np.exp(1j * a))) > 0.6]  # open towards the near cylinder
-        ring = np.stack([5.0 * np.cos(a), 5.0 * np.sin(a), np.zeros(a.size)], axis=1)
-        ring = state.position + np.vstack([ring, [[0.0, 0.0, 5.0], [0.0, 0.0, -5.0]]])
+    if name in RINGS:  # contact first: the slack among the keepers
+        speed, radius, count, opening, std = RINGS[name]
+        state = VehicleState(np.array([43.0, 45.5, 25.0]), 0.0, speed=speed)
+        a = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
+        a = a[np.abs(np.angle(np.exp(1j * a))) > opening]  # open towards the near cylinder
+        ring = np.stack([radius * np.cos(a), radius * np.sin(a), np.zeros(a.size)], axis=1)
+        ring = state.position + np.vstack([ring, [[0.0, 0.0, radius], [0.0, 0.0, -radius]]])
         n = ring.shape[0]
-        hazards = dwa.Hazards(np.broadcast_to(ring, (steps, n, 3)).copy(), np.zeros((steps, n)),
-                              np.full(n, 0.5), ring + 100.0)  # fmt: skip
-        return (
-            state,
-            limits,
-            hazards,
-            [(np.broadcast_to(c, (steps, 3)), 0.5, 0.0) for c in ring],
-            [],
-        )
+        hazards = dwa.Hazards(np.broadcast_to(ring, (steps, n, 3)).copy(),
+                              np.full((steps, n), std), np.full(n, 0.5), ring + 100.0)  # fmt: skip
+        obstacles = [(np.broadcast_to(c, (steps, 3)), 0.5, std) for c in ring]
+        return state, limits, hazards, obstacles, []
     if name == "a solid before the risk":  # the known lines gate the risk
         # An uncertain obstacle overtaking from behind: the least risk is ahead, in the
         # near cylinder.
@@ -347,9 +344,18 @@ CLIMBS = {
     "the climb clipped": (47.5, 0.0, 0.25, 0.3),
     "the climb clipped from below": (48.9, 0.3, 0.02, 0.2),
 }
+# Obstacles of radius 0.5 m on a ring round the vehicle and above and below it, before the
+# near cylinder: (speed [m/s], ring radius [m], obstacles, opening towards the cylinder
+# [rad], σ [m]). Some candidates keep a metre from contact and the slack chooses among
+# them; with σ = 1 m no brake-and-climb candidate is among them, though one has a slack
+# within the brake tie of the best.
+RINGS = {
+    "keepers in a ring": (1.5, 5.0, 16, 0.6, 0.0),
+    "keepers in an uncertain ring": (1.5, 4.5, 8, 0.0, 1.0),
+}
 RECOVERIES = [
     "solids and a cloud",
-    "keepers in a ring",
+    *RINGS,
     "an uncertain crosser",
     "a solid before the risk",
     *CLIMBS,
@@ -370,15 +376,17 @@ def test_a_recovery_takes_the_candidate_its_rule_names(scene, name):
     decision = dwa.dwa_step(env, 0.0, state, limits, goal, hazards, neighbours, cfg, SAFETY,
                             dt=DT, progress=0.2)  # fmt: skip
     assert decision.recovery and decision.admissible == decision.candidates == 0
-    r, chosen, decided = _expected_choice(
+    r, chosen, how = _expected_choice(
         scenario, env, state, limits, hazards, obstacles, neighbours, cfg
     )
     np.testing.assert_array_equal(decision.control, r.first[chosen])
     np.testing.assert_array_equal(decision.rollout, r.positions[chosen])
     if name == "an uncertain crosser":
-        assert decided == "risk"
-    if name == "keepers in a ring":  # some keep clear, and the slack chose among them
-        assert 0 < chosen
+        assert how["risk"]
+    if name in RINGS:  # some keep clear, and the slack chose among them
+        assert how["keepers"]
+    if name == "keepers in an uncertain ring":  # ... and no brake-and-climb candidate does
+        assert chosen >= 7
     if name == "a solid before the risk":
         _, fixed = _oracle(scenario, env, state, r.positions, cfg)
         risk = _risk_oracle(r.positions, obstacles[0][0], 1.5, obstacles[0][2])
