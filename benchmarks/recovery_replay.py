@@ -103,13 +103,13 @@ def main(argv=None) -> int:
         )
         seen = np.flatnonzero(hazards.seen)
         if seen.size:
-            gaps = np.linalg.norm(hazards.now[seen] - state.position, axis=1)
-            j = int(seen[np.argmin(gaps - hazards.radii[seen])])
+            gaps = np.linalg.norm(hazards.now[seen] - state.position, axis=1) - hazards.radii[seen]
+            i = int(np.argmin(gaps))
+            j, gap = int(seen[i]), float(gaps[i])
             T = hazards.positions.shape[0]
             ks = sorted({0, (T - 1) // 2, T - 1})
             later = truth[np.minimum(k0 + 1 + np.array(ks), len(truth) - 1), j]
             err = np.linalg.norm(hazards.positions[ks, j] - later, axis=1)
-            gap = float(np.linalg.norm(hazards.now[j] - state.position) - hazards.radii[j])
             line += (
                 f" | obstacle {j} gap {gap:.1f} m, prediction error "
                 f"{'/'.join(f'{e:.1f}' for e in err)} m vs σ "

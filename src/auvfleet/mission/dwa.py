@@ -42,8 +42,8 @@ from auvfleet.mission._vectors import norm as _norm
 from auvfleet.mission.cooperation import Neighbour, trigger_band, window_held, window_now
 from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls, step_targets
 from auvfleet.mission.prediction import collision_probability
-from auvfleet.mission.slack import contact_slack as _contact_slack
 from auvfleet.mission.slack import fixed_contact_slack as _fixed_contact_slack
+from auvfleet.mission.slack import obstacle_contact_slack as _obstacle_contact_slack
 from auvfleet.mission.slack import obstacle_risk as _obstacle_risk
 from auvfleet.mission.slack import slack as _slack
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
@@ -613,8 +613,9 @@ def _recover(env, t, state, limits, lo, hi, hazards, neighbours, cfg, safety, dt
     # Without this, a candidate deep inside an obstacle's dynamic safety distance
     # (v·t_resp + δ_min, metres) counted as worse than one a metre into a solid, and
     # recoveries drove vehicles into solids.
-    keep = np.minimum(_contact_slack(env, state, rb, hazards, neighbours, safety, limits),
-                      cfg.hard_clearance)  # fmt: skip
+    # (contact_slack, from the known lines measured above and the obstacles' part).
+    contact = np.minimum(fixed, _obstacle_contact_slack(state, rb, hazards))
+    keep = np.minimum(contact, cfg.hard_clearance)
     keep = np.where(near_least, keep, -np.inf)
     if keep.max() >= cfg.hard_clearance:
         total = np.where(keep >= cfg.hard_clearance, slack.total, -np.inf)

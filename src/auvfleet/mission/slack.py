@@ -24,6 +24,7 @@ __all__ = [
     "Slack",
     "contact_slack",
     "fixed_contact_slack",
+    "obstacle_contact_slack",
     "obstacle_risk",
     "slack",
     "static_now",
@@ -106,12 +107,19 @@ def contact_slack(env, state, r: _Rollouts, hazards: Hazards, neighbours, safety
     surface with its margin, as the rollout is bounded), a moving obstacle's predicted
     surface inflated by σ, and d_safe from a neighbour's announced rollout. ≥ 0 is
     contact-free; a vehicle already past a line is held to not going farther."""
-    contact = fixed_contact_slack(env, state, r, neighbours, safety, limits)
+    fixed = fixed_contact_slack(env, state, r, neighbours, safety, limits)
+    return np.minimum(fixed, obstacle_contact_slack(state, r, hazards))
+
+
+def obstacle_contact_slack(state, r: _Rollouts, hazards: Hazards):
+    """:func:`contact_slack` over the moving obstacles alone: the least gap to a predicted
+    surface inflated by σ, held to not closer than now for a vehicle already inside [m];
+    ``inf`` without obstacles in sight."""
     seen = hazards.seen
-    if seen.any():
-        gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
-        contact = np.minimum(contact, r.least[:, 3] - min(0.0, float(gap_now.min())))
-    return contact
+    if not seen.any():
+        return np.full(r.positions.shape[0], np.inf)
+    gap_now = _norm(hazards.now[seen] - state.position) - hazards.radii[seen]
+    return r.least[:, 3] - min(0.0, float(gap_now.min()))
 
 
 def fixed_contact_slack(env, state, r: _Rollouts, neighbours, safety, limits):
