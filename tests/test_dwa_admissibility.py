@@ -472,9 +472,10 @@ def _cloud_around(position, spacing, radius, hole_xy, hole_radius, steps):
     ), cloud
 
 
-def _recovery_candidates(env, state, limits, cfg):
+def _recovery_candidates(env, state, limits, cfg, hazards=None):
     """The rollouts ``dwa._recover`` chooses among: brake and climb over seven yaw rates,
-    and the sampled targets with cruise and top speed."""
+    and the sampled targets with cruise and top speed (rolled out with ``hazards``, none
+    by default: only the rollouts' least gap to an obstacle depends on them)."""
     lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
     w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * DT)
     omegas = np.linspace(lo[1], hi[1], 7)
@@ -486,8 +487,8 @@ def _recovery_candidates(env, state, limits, cfg):
     )  # fmt: skip
     targets = np.concatenate([brake, sampled])
     steps = cfg.horizon
-    none = dwa.Hazards(np.zeros((steps, 0, 3)), np.zeros((steps, 0)), np.zeros(0), np.zeros((0, 3)))
-    return dwa._roll(env, 0.0, state, limits, targets, DT, steps, cfg, none)
+    hazards = dwa.Hazards.none(steps) if hazards is None else hazards
+    return dwa._roll(env, 0.0, state, limits, targets, DT, steps, cfg, hazards)
 
 
 @pytest.mark.parametrize(

@@ -22,6 +22,7 @@ from auvfleet.mission.cooperation import Neighbour
 from auvfleet.mission.dwa_candidates import dynamic_window, sample_controls
 from auvfleet.mission.slack import contact_slack, fixed_contact_slack, obstacle_risk
 from auvfleet.mission.vehicle import VehicleLimits, VehicleState
+from test_dwa_admissibility import _inside, _recovery_candidates
 from test_dwa_margins import DT, SAFETY, SCENE, SOLIDS, _env, _solid_clearance
 
 SEABED = 2.0  # the flat seabed of SCENE [m]
@@ -42,11 +43,6 @@ def _rollouts(env, state, limits, hazards, cfg):
     return dwa._roll(env, 0.0, state, limits, targets, DT, cfg.horizon, cfg, hazards)
 
 
-def _box_inside(points, bounds, top):
-    lo, hi = bounds[:, 0], np.array([bounds[0, 1], bounds[1, 1], top])
-    return np.minimum(points - lo, hi - points).min(axis=-1)
-
-
 def _oracle(scenario, env, state, P, cfg, obstacle=None, neighbour=None):
     """Distance to contact of each rollout P (C, T, 3) [m], and that of the known lines
     alone: the least over the steps of each line's distance, less the vehicle's own where
@@ -57,7 +53,7 @@ def _oracle(scenario, env, state, P, cfg, obstacle=None, neighbour=None):
     alt = (P[..., 2] - SEABED).min(axis=1)
     alt_now = p[2] - SEABED
     b = env.bounds
-    box = _box_inside(P, b, max(b[2, 1] - cfg.surface_margin, p[2])).min(axis=1)
+    box = _inside(P, b, max(b[2, 1] - cfg.surface_margin, p[2])).min(axis=1)
     box_now = min(float(np.min(p - b[:, 0])), float(np.min(b[:2, 1] - p[:2])))
     fixed = np.minimum.reduce(
         [clear - min(0.0, clear_now), alt - min(FLOOR, alt_now), box - min(0.0, box_now)]
@@ -214,23 +210,6 @@ def test_a_seen_obstacle_without_a_forecast_or_a_sigma(scene):
 # --- the recovery's choice --------------------------------------------------------------------
 
 
-def _candidates(env, state, limits, hazards, cfg):
-    """The recovery's candidate targets, by its documented rule: brake and climb (speed 0,
-    the climb rate that reaches the surface margin at the horizon's end, clipped to the
-    window) over seven yaw rates spanning the window, then the window's samples with the
-    cruise and top speeds and a zero yaw rate; rolled out."""
-    lo, hi = dynamic_window(state, limits, DT, cfg.horizon)
-    w_top = (env.bounds[2, 1] - cfg.surface_margin - state.position[2]) / (cfg.horizon * DT)
-    omegas = np.linspace(lo[1], hi[1], 7)
-    brake = np.stack([np.zeros(7), omegas, np.full(7, min(max(w_top, lo[2]), hi[2]))], axis=1)
-    sampled = sample_controls(
-        lo, hi, cfg.samples, cfg.vertical_levels, cfg.yaw_resolution,
-        extra_speeds=(limits.cruise_speed, limits.max_speed), extra_yaw=(0.0,),
-    )  # fmt: skip
-    targets = np.concatenate([brake, sampled])
-    return dwa._roll(env, 0.0, state, limits, targets, DT, cfg.horizon, cfg, hazards), 7
-
-
 def _expected_choice(scenario, env, state, limits, hazards, obstacles, neighbours, cfg):
     """The candidates, the index of the one the recovery must take, and what decided: (1) out of
     contact with the known lines where any candidate is; (2) within recovery_risk_tie of
@@ -238,7 +217,7 @@ def _expected_choice(scenario, env, state, limits, hazards, obstacles, neighbour
     keeping hard_clearance from contact, the largest slack over the hard constraints, else
     the largest distance to contact; brake and climb unless another candidate is more
     than recovery_tie better."""
-    r, n_brake = _candidates(env, state, limits, hazards, cfg)
+    r, n_brake = _recovery_candidates(env, state, limits, cfg, hazards), 7
     P = r.positions
     contact, fixed = _oracle(scenario, env, state, P, cfg)
     for nb in neighbours:
